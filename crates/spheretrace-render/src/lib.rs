@@ -1,0 +1,1 @@
+//! Sphere-tracing renderer (in progress).
