@@ -1,0 +1,152 @@
+//! What to render: a shape, a camera, lights and settings.
+//!
+//! These are plain data types shared by the renderer, the built-in scenes,
+//! the scene-script front end and the CLI.
+
+use glam::Vec3;
+use spheretrace_core::Shape;
+
+/// A look-at camera. Conventions (shared with every tool of the project):
+/// right-handed world, +y up; `forward = normalize(target - eye)`,
+/// `right = normalize(cross(forward, up))`, `true_up = cross(right, forward)`.
+/// The ray through pixel column `i` (from the left) and row `j` (from the
+/// top) passes through the pixel centre `(i + 0.5, j + 0.5)`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Camera {
+    pub eye: Vec3,
+    pub target: Vec3,
+    pub up: Vec3,
+    pub projection: Projection,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Projection {
+    /// Pinhole camera with vertical field of view in degrees.
+    Perspective { fov_degrees: f32 },
+    /// Parallel rays; `height` is the world-space height of the view.
+    Orthographic { height: f32 },
+}
+
+impl Default for Camera {
+    fn default() -> Self {
+        Camera {
+            eye: Vec3::new(0.0, 0.0, 5.0),
+            target: Vec3::ZERO,
+            up: Vec3::Y,
+            projection: Projection::Perspective { fov_degrees: 45.0 },
+        }
+    }
+}
+
+/// A light source. Intensities multiply the colour; both are linear.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Light {
+    /// A point light (no distance falloff unless `falloff` is set).
+    Point { position: Vec3, color: Vec3, intensity: f32, softness: f32, falloff: bool },
+    /// A directional light (the sun); `direction` points FROM the light
+    /// toward the scene.
+    Directional { direction: Vec3, color: Vec3, intensity: f32, softness: f32 },
+}
+
+/// How shadows from each light are computed.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum ShadowMode {
+    None,
+    /// A secondary ray toward the light: 0 or 1.
+    Hard,
+    /// The classic penumbra estimate `min(k·h/t)`.
+    SoftClassic,
+    /// The improved estimate that uses the previous step's distance
+    /// (Quilez, "soft shadows", 2010/2013).
+    SoftImproved,
+}
+
+/// The surface-hit threshold ε.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Epsilon {
+    /// A fixed distance.
+    Absolute(f32),
+    /// Follows the pixel footprint: `ε = max(min, t · pixel_angle · factor)`.
+    PixelFootprint { factor: f32, min: f32 },
+}
+
+/// How normals are estimated from the field.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum NormalMethod {
+    /// Central differences with step δ (paper eq. (15)–(16)), 6 evaluations.
+    Central { delta: f32 },
+    /// The tetrahedron method, 4 evaluations.
+    Tetrahedron { delta: f32 },
+}
+
+/// The colour of rays that hit nothing.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Background {
+    Solid(Vec3),
+    /// Vertical gradient from `horizon` (at and below the horizon) to
+    /// `zenith` (straight up).
+    Sky { horizon: Vec3, zenith: Vec3 },
+}
+
+/// Ambient occlusion sampled along the normal.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct AmbientOcclusion {
+    pub samples: u32,
+    /// Distance between samples along the normal.
+    pub step: f32,
+    /// Strength in 0..; 0 disables.
+    pub strength: f32,
+}
+
+/// Exponential distance fog: `mix(color, fog, 1 - exp(-density·t))`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Fog {
+    pub color: Vec3,
+    pub density: f32,
+}
+
+/// Marching and shading settings.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Settings {
+    pub max_steps: u32,
+    pub max_distance: f32,
+    pub epsilon: Epsilon,
+    pub normal: NormalMethod,
+    pub shadows: ShadowMode,
+    /// Maximum steps of each shadow ray.
+    pub shadow_steps: u32,
+    pub ao: Option<AmbientOcclusion>,
+    pub fog: Option<Fog>,
+    pub background: Background,
+    /// Ambient light colour (linear), multiplied by each material's ambient.
+    pub ambient: Vec3,
+    /// Maximum mirror-reflection bounces for reflective materials.
+    pub max_bounces: u32,
+}
+
+impl Default for Settings {
+    fn default() -> Self {
+        Settings {
+            max_steps: 256,
+            max_distance: 100.0,
+            epsilon: Epsilon::PixelFootprint { factor: 0.5, min: 1e-4 },
+            normal: NormalMethod::Central { delta: 1e-3 },
+            shadows: ShadowMode::SoftImproved,
+            shadow_steps: 128,
+            ao: Some(AmbientOcclusion { samples: 5, step: 0.08, strength: 1.0 }),
+            fog: None,
+            background: Background::Sky { horizon: Vec3::new(0.75, 0.82, 0.9), zenith: Vec3::new(0.25, 0.45, 0.8) },
+            ambient: Vec3::splat(0.15),
+            max_bounces: 2,
+        }
+    }
+}
+
+/// Everything needed to render an image, apart from the image size.
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub shape: Shape,
+    pub camera: Camera,
+    pub lights: Vec<Light>,
+    pub settings: Settings,
+}
