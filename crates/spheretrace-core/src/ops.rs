@@ -160,10 +160,8 @@ impl Sub for &Shape {
     }
 }
 
-const AB: &[Param] = &[
-    Param { name: "a", ty: "shape", doc: "first operand" },
-    Param { name: "b", ty: "shape", doc: "second operand" },
-];
+const AB: &[Param] =
+    &[Param { name: "a", ty: "shape", doc: "first operand" }, Param { name: "b", ty: "shape", doc: "second operand" }];
 const ABK: &[Param] = &[
     Param { name: "a", ty: "shape", doc: "first operand" },
     Param { name: "b", ty: "shape", doc: "second operand" },

@@ -36,33 +36,85 @@ pub enum Node {
     /// `max(a, -b)`.
     Difference(Shape, Shape),
     /// Polynomial smooth union / intersection / difference with radius `k`.
-    Smooth { op: BoolOp, a: Shape, b: Shape, k: f32 },
+    Smooth {
+        op: BoolOp,
+        a: Shape,
+        b: Shape,
+        k: f32,
+    },
     /// Chamfered union / intersection / difference with size `k` (hg_sdf).
-    Chamfer { op: BoolOp, a: Shape, b: Shape, k: f32 },
+    Chamfer {
+        op: BoolOp,
+        a: Shape,
+        b: Shape,
+        k: f32,
+    },
     /// `D'(p) = factor · D(inverse · p)`, see [`crate::transform`].
-    Transform { shape: Shape, inverse: glam::Affine3A, factor: f32 },
+    Transform {
+        shape: Shape,
+        inverse: glam::Affine3A,
+        factor: f32,
+    },
     /// Twist about the y axis by `k` radians per unit of y.
-    Twist { shape: Shape, k: f32, stretch: Stretch },
+    Twist {
+        shape: Shape,
+        k: f32,
+        stretch: Stretch,
+    },
     /// Bend in the xy plane by `k` radians per unit of x.
-    Bend { shape: Shape, k: f32, stretch: Stretch },
+    Bend {
+        shape: Shape,
+        k: f32,
+        stretch: Stretch,
+    },
     /// Infinite repetition with `period` per axis (0: not repeated).
-    Repeat { shape: Shape, period: Vec3 },
+    Repeat {
+        shape: Shape,
+        period: Vec3,
+    },
     /// Repetition limited to `-count..=count` copies per axis.
-    RepeatLimited { shape: Shape, period: Vec3, count: Vec3 },
+    RepeatLimited {
+        shape: Shape,
+        period: Vec3,
+        count: Vec3,
+    },
     /// Mirror across the coordinate planes of the flagged axes.
-    Mirror { shape: Shape, axes: glam::BVec3 },
+    Mirror {
+        shape: Shape,
+        axes: glam::BVec3,
+    },
     /// `count` copies around the y axis.
-    Polar { shape: Shape, count: u32 },
+    Polar {
+        shape: Shape,
+        count: u32,
+    },
     /// Stretch the shape by inserting `2·h` of extent at the origin.
-    Elongate { shape: Shape, h: Vec3 },
+    Elongate {
+        shape: Shape,
+        h: Vec3,
+    },
     /// `D - r`.
-    Round { shape: Shape, r: f32 },
+    Round {
+        shape: Shape,
+        r: f32,
+    },
     /// `|D| - t`.
-    Onion { shape: Shape, t: f32 },
+    Onion {
+        shape: Shape,
+        t: f32,
+    },
     /// `D + amplitude · pattern(frequency · p)`.
-    Displace { shape: Shape, pattern: Pattern, amplitude: f32, frequency: f32 },
+    Displace {
+        shape: Shape,
+        pattern: Pattern,
+        amplitude: f32,
+        frequency: f32,
+    },
     /// Attaches a material to the subtree.
-    Material { shape: Shape, material: Material },
+    Material {
+        shape: Shape,
+        material: Material,
+    },
 }
 
 #[derive(Debug)]

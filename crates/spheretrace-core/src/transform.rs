@@ -88,11 +88,7 @@ impl Shape {
         let factor = smallest_singular_value(Mat3::from(m.matrix3));
         // Fold chains of transforms into one: f2·(f1·D(inv1·(inv2·p))).
         if let Node::Transform { shape, inverse: inv1, factor: f1 } = self.node() {
-            return Shape::new(Node::Transform {
-                shape: shape.clone(),
-                inverse: *inv1 * inverse,
-                factor: f1 * factor,
-            });
+            return Shape::new(Node::Transform { shape: shape.clone(), inverse: *inv1 * inverse, factor: f1 * factor });
         }
         Shape::new(Node::Transform { shape: self.clone(), inverse, factor })
     }

@@ -85,7 +85,10 @@ pub enum Background {
     Solid(Vec3),
     /// Vertical gradient from `horizon` (at and below the horizon) to
     /// `zenith` (straight up).
-    Sky { horizon: Vec3, zenith: Vec3 },
+    Sky {
+        horizon: Vec3,
+        zenith: Vec3,
+    },
 }
 
 /// Ambient occlusion sampled along the normal.
