@@ -11,6 +11,7 @@
 //! [`frame`] (the result) → [`output`] (PNG, NPY, EXR files).
 
 pub mod frame;
+pub mod output;
 pub mod scene;
 
 pub use frame::{Aov, Frame};
