@@ -64,9 +64,13 @@ impl Aabb {
         p.cmpge(self.min).all() && p.cmple(self.max).all()
     }
 
-    /// The point of the box nearest to `p` (`p` itself when inside).
+    /// The point of the box nearest to `p` (`p` itself when inside or when
+    /// the box is empty).
     pub fn clamp(&self, p: Vec3) -> Vec3 {
-        p.clamp(self.min, self.max)
+        if self.is_empty() {
+            return p;
+        }
+        p.max(self.min).min(self.max)
     }
 
     /// Euclidean distance from `p` to the box; 0 inside. Infinite for an

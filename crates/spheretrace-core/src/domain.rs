@@ -45,6 +45,11 @@ pub struct Stretch {
 
 impl Stretch {
     fn new(axis: usize, child: Aabb, factor_of: impl Fn(f32) -> f32) -> Stretch {
+        if child.is_empty() {
+            // An empty solid lies inside any region; use a point.
+            let region = Aabb::new(Vec3::ZERO, Vec3::ZERO);
+            return Stretch { axis, radius: 0.0, lo: 0.0, hi: 0.0, factor: factor_of(0.0), region, bounded: true };
+        }
         let (u, v) = other_axes(axis);
         let ru = child.min[u].abs().max(child.max[u].abs());
         let rv = child.min[v].abs().max(child.max[v].abs());
@@ -242,52 +247,203 @@ impl Shape {
     }
 }
 
-/// Evaluates `eval` at the own cell and the neighbour cell toward `p` on
-/// every repeated axis, and returns the minimum, capped by the distance to
-/// copies outside that block (valid when the child fits in its cell).
+/// Most copies evaluated per repeated axis. Copies beyond contribute only
+/// the lower bound `L·(distance to their bounding box)`.
+pub const MAX_COPIES_PER_AXIS: usize = 8;
+
+/// The minimum over the copies of a repeated child, as a bound that stays
+/// continuous whatever the child's size.
+///
+/// Each copy `c` contributes `max(F_c, L·b_c)`, where `F_c` is the child's
+/// value for that copy and `b_c` the distance to the copy's bounding box.
+/// Both terms are at most `L` times the distance to the copy, so the
+/// minimum is a bound; it is a minimum of L-Lipschitz functions, so it is
+/// L-Lipschitz; and for an exact child it equals the exact minimum outside
+/// the solid. Copies with `L·b_c >= best` cannot lower the minimum and are
+/// never evaluated, which leaves one or two copies per axis near a child
+/// that fits its cell.
 #[inline]
 pub(crate) fn repeat_min(
     p: Vec3,
     period: Vec3,
     count: Option<Vec3>,
+    child: Aabb,
     lipschitz: f32,
     mut eval: impl FnMut(Vec3) -> f32,
 ) -> f32 {
-    let mut local = p;
-    let mut step = [0.0f32; 3];
-    let mut cap = f32::INFINITY;
+    let l = lipschitz;
+    // Candidate copies per axis with their slab distance, nearest first.
+    let mut lists: [[(i32, f32); MAX_COPIES_PER_AXIS]; 3] = [[(0, 0.0); MAX_COPIES_PER_AXIS]; 3];
+    let mut lens = [1usize; 3];
+    // Lower bound for the copies left out on each axis.
+    let mut beyond = [f32::INFINITY; 3];
+    let mut fixed2 = 0.0f32;
     for i in 0..3 {
         let c = period[i];
+        let (bmin, bmax) = (child.min[i], child.max[i]);
         if c <= 0.0 {
+            let d = (bmin - p[i]).max(p[i] - bmax).max(0.0);
+            if d.is_finite() {
+                fixed2 += d * d;
+            }
             continue;
         }
-        let mut id = (p[i] / c).round();
-        if let Some(n) = count {
-            id = id.clamp(-n[i], n[i]);
+        let n = count.map(|n| n[i] as i32);
+        let exists = |k: i32| n.is_none_or(|n| k.abs() <= n);
+        if !(bmin.is_finite() && bmax.is_finite()) {
+            // Unbounded along the axis: own cell and the neighbour toward p
+            // (a bound only if the child fits its cell).
+            let id = (p[i] / c).round() as i32;
+            let id = n.map_or(id, |n| id.clamp(-n, n));
+            let toward = if p[i] - c * id as f32 >= 0.0 { 1 } else { -1 };
+            lists[i][0] = (id, 0.0);
+            if exists(id + toward) {
+                lists[i][1] = (id + toward, 0.0);
+                lens[i] = 2;
+            }
+            continue;
         }
-        local[i] = p[i] - c * id;
-        let dir = if local[i] >= 0.0 { 1.0 } else { -1.0 };
-        let nb = id + dir;
-        let has_nb = count.is_none_or(|n| nb.abs() <= n[i]);
-        if has_nb {
-            step[i] = dir * c;
+        let slab = |k: i32| (bmin + c * k as f32 - p[i]).max(p[i] - (bmax + c * k as f32)).max(0.0);
+        let mut nearest = ((p[i] - 0.5 * (bmin + bmax)) / c).round() as i32;
+        if let Some(n) = n {
+            nearest = nearest.clamp(-n, n);
         }
-        cap = cap.min(0.5 * c + local[i].abs());
+        // Walk outward from the nearest copy, merging both sides by distance.
+        let (mut lo, mut hi) = (nearest - 1, nearest + 1);
+        lists[i][0] = (nearest, slab(nearest));
+        let mut len = 1;
+        while len < MAX_COPIES_PER_AXIS {
+            let dl = if exists(lo) { slab(lo) } else { f32::INFINITY };
+            let dh = if exists(hi) { slab(hi) } else { f32::INFINITY };
+            if dl == f32::INFINITY && dh == f32::INFINITY {
+                break;
+            }
+            if dl <= dh {
+                lists[i][len] = (lo, dl);
+                lo -= 1;
+            } else {
+                lists[i][len] = (hi, dh);
+                hi += 1;
+            }
+            len += 1;
+        }
+        lens[i] = len;
+        let dl = if exists(lo) { slab(lo) } else { f32::INFINITY };
+        let dh = if exists(hi) { slab(hi) } else { f32::INFINITY };
+        beyond[i] = dl.min(dh);
     }
     let mut best = f32::INFINITY;
-    for mask in 0..8u32 {
-        if (0..3).any(|i| mask & (1 << i) != 0 && step[i] == 0.0) {
-            continue;
+    let mut visit = |ix: usize, iy: usize, iz: usize, best: &mut f32| {
+        let (cx, sx) = lists[0][ix];
+        let (cy, sy) = lists[1][iy];
+        let (cz, sz) = lists[2][iz];
+        let lb = l * (fixed2 + sx * sx + sy * sy + sz * sz).sqrt();
+        // A copy whose bounds contain p (lb = 0) may hold p deeper inside.
+        if lb > 0.0 && lb >= *best {
+            return;
         }
-        let mut q = local;
-        for (i, s) in step.iter().enumerate() {
-            if mask & (1 << i) != 0 {
-                q[i] -= s;
+        let offset = Vec3::new(cx as f32, cy as f32, cz as f32) * period;
+        *best = best.min(floor_at(eval(p - offset), lb));
+    };
+    visit(0, 0, 0, &mut best);
+    for ix in 0..lens[0] {
+        for iy in 0..lens[1] {
+            for iz in 0..lens[2] {
+                if ix + iy + iz > 0 {
+                    visit(ix, iy, iz, &mut best);
+                }
             }
         }
-        best = best.min(eval(q));
     }
-    best.min(lipschitz * cap)
+    // Copies beyond the lists: at least as far as the first one left out.
+    for i in 0..3 {
+        if beyond[i].is_finite() {
+            let mut d2 = fixed2 + beyond[i] * beyond[i];
+            for j in 0..3 {
+                if j != i {
+                    d2 += lists[j][0].1 * lists[j][0].1;
+                }
+            }
+            best = best.min(l * d2.sqrt());
+        }
+    }
+    best
+}
+
+/// Polar repetition about y, as a continuous bound: each copy contributes
+/// `max(F_c, L·b_c)` with `b_c` a lower bound of the distance to the copy
+/// (from its angular wedge, radius and height range), and copies with
+/// `L·b_c >= best` are skipped. See [`repeat_min`] for why this is a
+/// Lipschitz bound.
+pub(crate) fn polar_min(p: Vec3, count: u32, child: Aabb, lipschitz: f32, mut eval: impl FnMut(Vec3) -> f32) -> f32 {
+    use std::f32::consts::{FRAC_PI_2, PI, TAU};
+    let n = count.max(1);
+    let sector = TAU / n as f32;
+    let r = Vec2::new(p.x, p.z).length();
+    let a = p.z.atan2(p.x);
+    let at = |ang: f32| {
+        let (s, c) = ang.sin_cos();
+        Vec3::new(r * c, p.y, r * s)
+    };
+    let (centre, half) = angular_extent(child);
+    let dy = (child.min.y - p.y).max(p.y - child.max.y).max(0.0);
+    let dy = if dy.is_finite() { dy } else { 0.0 };
+    // Lower bound of the distance from p to copy k.
+    let bound = |k: u32| -> f32 {
+        let mut gap = (a - (centre + sector * k as f32)).rem_euclid(TAU);
+        if gap > PI {
+            gap = TAU - gap;
+        }
+        let beta = (gap - half).max(0.0);
+        let lateral = if beta >= FRAC_PI_2 { r } else { r * beta.sin() };
+        lipschitz * lateral.hypot(dy)
+    };
+    // Visit copies nearest in angle first.
+    let own = ((a - centre) / sector).round().rem_euclid(n as f32) as u32;
+    let mut best = f32::INFINITY;
+    for step in 0..n {
+        let off = step.div_ceil(2) as i64 * if step % 2 == 1 { 1 } else { -1 };
+        let k = (own as i64 + off).rem_euclid(n as i64) as u32;
+        let lb = bound(k);
+        if lb > 0.0 && lb >= best {
+            continue;
+        }
+        best = best.min(floor_at(eval(at(a - sector * k as f32)), lb));
+    }
+    best
+}
+
+/// `max(v, lb)` outside a copy's bounds (`lb > 0`), `v` inside, where `v`
+/// may be negative.
+#[inline]
+fn floor_at(v: f32, lb: f32) -> f32 {
+    if lb > 0.0 {
+        v.max(lb)
+    } else {
+        v
+    }
+}
+
+/// The centre angle and half-width (about y) of the wedge containing a
+/// box; half-width π when the box surrounds the axis or is unbounded.
+fn angular_extent(b: Aabb) -> (f32, f32) {
+    use std::f32::consts::PI;
+    if !b.is_finite() || (b.min.x <= 0.0 && b.max.x >= 0.0 && b.min.z <= 0.0 && b.max.z >= 0.0) {
+        return (0.0, PI);
+    }
+    let c = b.center();
+    let centre = c.z.atan2(c.x);
+    let mut half: f32 = 0.0;
+    for (x, z) in [(b.min.x, b.min.z), (b.min.x, b.max.z), (b.max.x, b.min.z), (b.max.x, b.max.z)] {
+        let mut d = (z.atan2(x) - centre).rem_euclid(std::f32::consts::TAU);
+        if d > PI {
+            d = std::f32::consts::TAU - d;
+        }
+        half = half.max(d);
+    }
+    // A box not containing the axis subtends less than π, and its corners
+    // are its extreme directions.
+    (centre, half.min(PI))
 }
 
 /// Catalogue entries of the domain operations.
@@ -316,8 +472,8 @@ pub static CATALOG: &[OpInfo] = &[
         name: "repeat",
         kind: Kind::Domain,
         params: &[Param { name: "period", ty: "vec3", doc: "cell size per axis; 0 leaves the axis alone" }],
-        summary: "Infinite repetition. Evaluates the own cell and the neighbour toward p, so it is a bound whenever the child fits in its cell.",
-        formula: "min over c in {id, id + sign(q)} of D(p - period·c), id = round(p/period)",
+        summary: "Infinite repetition. Evaluates every copy that can be nearest (the own cell and the neighbour toward p when the child fits its cell), so it stays a bound.",
+        formula: "min over nearby copies c of D(p - period·c)",
         exactness: Exactness::Bound,
         lipschitz: "1",
         source: "Quilez \"domain repetition\"",
@@ -353,8 +509,8 @@ pub static CATALOG: &[OpInfo] = &[
         name: "polar",
         kind: Kind::Domain,
         params: &[Param { name: "count", ty: "int", doc: "number of copies around the y axis" }],
-        summary: "Polar repetition about y; evaluates the own sector and its nearer neighbour.",
-        formula: "min of D(rotate(p, -a·s)) over the two nearest sectors s, a = 360°/count",
+        summary: "Polar repetition about y; evaluates every copy whose angular extent can be nearest, so it stays a bound.",
+        formula: "min over nearby sectors s of D(rotate_y(p, -s·360°/count))",
         exactness: Exactness::Bound,
         lipschitz: "1",
         source: "Mercury hg_sdf (pModPolar)",

@@ -2,7 +2,7 @@
 //! tree. It is the oracle that faster evaluators are checked against, so it
 //! favours clarity over speed.
 
-use glam::{Vec2, Vec3};
+use glam::Vec3;
 
 use crate::material::Material;
 use crate::ops::{chamfer_min, smin};
@@ -214,25 +214,16 @@ fn eval<const M: bool>(shape: &Shape, p: Vec3) -> Sample {
             eval::<M>(shape, q)
         }
         Node::Polar { shape, count } => {
-            let sector = std::f32::consts::TAU / *count as f32;
-            let r = Vec2::new(p.x, p.z).length();
-            let a = p.z.atan2(p.x);
-            let local = a - sector * (a / sector).round();
-            let at = |ang: f32| {
-                let (s, c) = ang.sin_cos();
-                Vec3::new(r * c, p.y, r * s)
-            };
-            let x = eval::<M>(shape, at(local));
-            if *count == 1 {
-                return x;
-            }
-            let nb = local - sector * local.signum();
-            let y = eval::<M>(shape, at(nb));
-            if y.distance < x.distance {
-                y
-            } else {
-                x
-            }
+            let mut best = Sample { distance: f32::INFINITY, material: None };
+            let d = crate::domain::polar_min(p, *count, shape.bounds(), shape.lipschitz(), |q| {
+                let x = eval::<M>(shape, q);
+                if x.distance < best.distance {
+                    best = x;
+                }
+                x.distance
+            });
+            best.distance = d;
+            best
         }
         Node::Elongate { shape, h } => eval::<M>(shape, p - p.clamp(-*h, *h)),
         Node::Round { shape, r } => {
@@ -262,7 +253,7 @@ fn eval<const M: bool>(shape: &Shape, p: Vec3) -> Sample {
 
 fn repeat<const M: bool>(shape: &Shape, p: Vec3, period: Vec3, count: Option<Vec3>) -> Sample {
     let mut best = Sample { distance: f32::INFINITY, material: None };
-    let d = crate::domain::repeat_min(p, period, count, shape.lipschitz(), |q| {
+    let d = crate::domain::repeat_min(p, period, count, shape.bounds(), shape.lipschitz(), |q| {
         let x = eval::<M>(shape, q);
         if x.distance < best.distance {
             best = x;
