@@ -8,14 +8,30 @@
 //! The pipeline reads as the module list: [`scene`] (what to render) →
 //! [`camera`] (primary rays) → [`march`] (sphere tracing) → [`shade`]
 //! (normals, lights, shadows) → [`render`] (tiles, samples, threads) →
-//! [`frame`] (the result) → [`output`] (PNG, NPY, EXR files).
+//! [`frame`] (the result) → [`output`] (PNG, NPY, EXR files). [`scenes`]
+//! holds the built-in scenes.
+//!
+//! ```
+//! use spheretrace_render::{builtin, render, RenderOptions};
+//!
+//! let scene = builtin("spheres").unwrap();
+//! let opts = RenderOptions { width: 32, height: 24, ..RenderOptions::default() };
+//! let (frame, stats) = render(&scene, &opts, &|_, _| {}).unwrap();
+//! assert_eq!(frame.color.len(), 32 * 24);
+//! assert_eq!(stats.primary_rays, 32 * 24);
+//! ```
 
+pub mod camera;
 pub mod frame;
+pub mod march;
 pub mod output;
-pub mod scene;
-
-pub use frame::{Aov, Frame};
-pub use scene::*;
 pub mod render;
+pub mod scene;
+pub mod scenes;
+pub mod shade;
 
-pub use render::{render, RenderError, RenderOptions, RenderStats};
+pub use camera::{Ray, RayGenerator};
+pub use frame::{Aov, Frame};
+pub use render::{render, Progress, RenderError, RenderOptions, RenderStats};
+pub use scene::*;
+pub use scenes::{builtin, builtin_names};

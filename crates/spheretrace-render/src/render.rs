@@ -1,8 +1,46 @@
 //! The image loop: tiles, samples and threads. The per-ray work lives in
 //! [`crate::march`] and [`crate::shade`].
+//!
+//! The image is cut into [`TILE_SIZE`]² tiles rendered in parallel with
+//! rayon. Every pixel depends only on the scene and its own coordinates,
+//! and per-tile counters are integers summed after the fact, so the frame
+//! and the stats are bit-identical for any thread count and any schedule.
+//!
+//! # Antialiasing
+//!
+//! With `spp = s > 1` each pixel averages an `s × s` regular stratified
+//! grid, sample `(a, b)` at `(i + (a + ½)/s, j + (b + ½)/s)`; no random
+//! jitter, so there is no noise and nothing to seed. The AOVs come from the
+//! pixel-centre ray: for odd `s` it is the middle grid sample, for even `s`
+//! an extra, unshaded probe ray (counted in the stats).
+//!
+//! With `adaptive`, a first pass traces the centre ray of every pixel, then
+//! pixels that differ from a neighbour (hit vs. miss, a depth jump, a
+//! normal crease, a material change or a visible colour step, see
+//! [`edge_mask`]) get the full grid in a second pass.
 
+use std::sync::atomic::{AtomicU64, Ordering};
+
+use glam::Vec3;
+use rayon::prelude::*;
+
+use crate::camera::RayGenerator;
 use crate::frame::Frame;
-use crate::scene::Scene;
+use crate::march::Field;
+use crate::scene::{Epsilon, NormalMethod, Scene, Settings};
+use crate::shade::{PixelSample, PreparedLight, Shader};
+
+/// Tiles are `TILE_SIZE × TILE_SIZE` pixels (smaller at the right and
+/// bottom edges).
+pub const TILE_SIZE: u32 = 32;
+/// Largest image side accepted.
+pub const MAX_SIDE: u32 = 32768;
+/// Largest pixel count accepted (2^28, about 15 GB of frame buffers).
+pub const MAX_PIXELS: u64 = 1 << 28;
+/// Largest `spp` (grid side) accepted: 256 samples per pixel.
+pub const MAX_SPP: u32 = 16;
+/// Largest reflection depth accepted.
+pub const MAX_BOUNCES: u32 = 16;
 
 /// Image size and sampling.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -28,12 +66,37 @@ impl Default for RenderOptions {
 /// Counters gathered during a render.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct RenderStats {
-    /// Primary rays traced (including supersamples).
+    /// Primary rays traced (including supersamples and AOV probe rays).
     pub primary_rays: u64,
     /// Sphere-tracing steps of those primary rays.
     pub primary_steps: u64,
-    /// Distance-field evaluations of every kind (march, normals, shadows, AO).
+    /// Distance-field evaluations of every kind (march, refinement,
+    /// normals, materials, shadows, AO, reflections).
     pub evaluations: u64,
+    /// Pixels that got the full `spp × spp` grid (all of them unless
+    /// `adaptive`).
+    pub supersampled_pixels: u64,
+    /// Tiles rendered, summed over passes.
+    pub tiles: u64,
+}
+
+impl RenderStats {
+    /// Mean sphere-tracing steps per primary ray.
+    pub fn mean_steps(&self) -> f64 {
+        if self.primary_rays == 0 {
+            0.0
+        } else {
+            self.primary_steps as f64 / self.primary_rays as f64
+        }
+    }
+
+    fn add(&mut self, o: &RenderStats) {
+        self.primary_rays += o.primary_rays;
+        self.primary_steps += o.primary_steps;
+        self.evaluations += o.evaluations;
+        self.supersampled_pixels += o.supersampled_pixels;
+        self.tiles += o.tiles;
+    }
 }
 
 #[derive(Debug, thiserror::Error)]
@@ -44,27 +107,345 @@ pub enum RenderError {
     BadOption(String),
     #[error("could not start worker threads: {0}")]
     Threads(String),
+    /// The scene's camera, lights, settings or shape cannot be rendered.
+    #[error("invalid scene: {0}")]
+    BadScene(String),
 }
 
 /// Progress callback: `(tiles_done, tiles_total)`, called from worker threads.
 pub type Progress<'a> = &'a (dyn Fn(u64, u64) + Sync);
 
-/// Renders `scene`. STUB: returns a black frame; the real loop replaces it.
-pub fn render(scene: &Scene, opts: &RenderOptions, progress: Progress<'_>) -> Result<(Frame, RenderStats), RenderError> {
-    let _ = scene;
-    let n = (opts.width * opts.height) as usize;
-    progress(1, 1);
-    Ok((
-        Frame {
-            width: opts.width,
-            height: opts.height,
-            color: vec![glam::Vec3::ZERO; n],
-            depth: vec![f32::INFINITY; n],
-            normal: vec![glam::Vec3::ZERO; n],
-            steps: vec![0; n],
-            position: vec![glam::Vec3::INFINITY; n],
-            material: vec![glam::Vec3::ZERO; n],
-        },
-        RenderStats::default(),
-    ))
+/// Renders `scene` at the size and sampling of `opts`.
+///
+/// Fails without rendering anything if the options or the scene are
+/// invalid (see [`RenderError`]). `progress` is called once per finished
+/// tile, from the worker threads, with the number of tiles done so far and
+/// the total (which counts both passes of an adaptive render).
+pub fn render(
+    scene: &Scene,
+    opts: &RenderOptions,
+    progress: Progress<'_>,
+) -> Result<(Frame, RenderStats), RenderError> {
+    check_options(opts)?;
+    let camera =
+        RayGenerator::new(&scene.camera, opts.width, opts.height).map_err(|e| RenderError::BadScene(e.to_string()))?;
+    check_settings(&scene.settings)?;
+    let l = scene.shape.lipschitz();
+    if !(l.is_finite() && l > 0.0) {
+        return Err(RenderError::BadScene(format!("shape has Lipschitz bound {l}; it must be finite and positive")));
+    }
+    let lights =
+        scene.lights.iter().map(PreparedLight::new).collect::<Result<Vec<_>, _>>().map_err(RenderError::BadScene)?;
+    let job = Job { scene, camera, lights, opts: *opts };
+
+    match opts.threads {
+        None => Ok(job.run(progress)),
+        Some(n) => {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(n)
+                .build()
+                .map_err(|e| RenderError::Threads(e.to_string()))?;
+            Ok(pool.install(|| job.run(progress)))
+        }
+    }
+}
+
+fn check_options(opts: &RenderOptions) -> Result<(), RenderError> {
+    let (width, height) = (opts.width, opts.height);
+    let bad = |why| Err(RenderError::BadSize { width, height, why });
+    if width == 0 || height == 0 {
+        return bad("width and height must be positive");
+    }
+    if width > MAX_SIDE || height > MAX_SIDE {
+        return bad("a side is larger than 32768 pixels");
+    }
+    if width as u64 * height as u64 > MAX_PIXELS {
+        return bad("more than 2^28 pixels");
+    }
+    if opts.spp == 0 || opts.spp > MAX_SPP {
+        return Err(RenderError::BadOption(format!(
+            "spp must be in 1..={MAX_SPP} (an spp×spp grid), got {}",
+            opts.spp
+        )));
+    }
+    if opts.threads == Some(0) {
+        return Err(RenderError::BadOption("threads must be at least 1".into()));
+    }
+    Ok(())
+}
+
+fn check_settings(s: &Settings) -> Result<(), RenderError> {
+    let bad = |msg: String| Err(RenderError::BadScene(msg));
+    let positive = |x: f32| x > 0.0 && x.is_finite();
+    if s.max_distance.is_nan() || s.max_distance <= 0.0 {
+        return bad(format!("max_distance must be positive, got {}", s.max_distance));
+    }
+    match s.epsilon {
+        Epsilon::Absolute(e) if !positive(e) => return bad(format!("epsilon must be positive, got {e}")),
+        Epsilon::PixelFootprint { factor, min } if !(factor >= 0.0 && factor.is_finite() && positive(min)) => {
+            return bad(format!("pixel-footprint epsilon needs factor >= 0 and min > 0, got {factor} and {min}"))
+        }
+        _ => {}
+    }
+    let (NormalMethod::Central { delta } | NormalMethod::Tetrahedron { delta }) = s.normal;
+    if !positive(delta) {
+        return bad(format!("normal delta must be positive, got {delta}"));
+    }
+    if let Some(ao) = &s.ao {
+        if !(positive(ao.step) && ao.strength >= 0.0 && ao.strength.is_finite() && ao.samples <= 64) {
+            return bad(format!("ambient occlusion needs step > 0, strength >= 0 and at most 64 samples, got {ao:?}"));
+        }
+    }
+    if let Some(fog) = &s.fog {
+        if !(fog.density >= 0.0 && fog.density.is_finite() && fog.color.is_finite()) {
+            return bad(format!("fog needs a finite colour and density >= 0, got {fog:?}"));
+        }
+    }
+    if s.max_bounces > MAX_BOUNCES {
+        return bad(format!("max_bounces must be at most {MAX_BOUNCES}, got {}", s.max_bounces));
+    }
+    if !s.ambient.is_finite() {
+        return bad(format!("ambient light {} is not finite", s.ambient));
+    }
+    Ok(())
+}
+
+/// A rectangle of pixels `[x0, x0+w) × [y0, y0+h)`.
+#[derive(Clone, Copy, Debug)]
+struct Tile {
+    x0: u32,
+    y0: u32,
+    w: u32,
+    h: u32,
+}
+
+fn tiles(width: u32, height: u32) -> Vec<Tile> {
+    let mut v = Vec::new();
+    for y0 in (0..height).step_by(TILE_SIZE as usize) {
+        for x0 in (0..width).step_by(TILE_SIZE as usize) {
+            v.push(Tile { x0, y0, w: TILE_SIZE.min(width - x0), h: TILE_SIZE.min(height - y0) });
+        }
+    }
+    v
+}
+
+/// One validated render, shared by the worker threads.
+struct Job<'a> {
+    scene: &'a Scene,
+    camera: RayGenerator,
+    lights: Vec<PreparedLight>,
+    opts: RenderOptions,
+}
+
+impl Job<'_> {
+    fn shader(&self) -> Shader<'_> {
+        Shader::new(Field::new(&self.scene.shape), &self.scene.settings, &self.lights, self.camera.footprint_model())
+    }
+
+    fn run(&self, progress: Progress<'_>) -> (Frame, RenderStats) {
+        let (w, h) = (self.opts.width, self.opts.height);
+        let tiles = tiles(w, h);
+        let spp = self.opts.spp;
+        let adaptive = self.opts.adaptive && spp > 1;
+        let total = tiles.len() as u64 * if adaptive { 2 } else { 1 };
+        let done = AtomicU64::new(0);
+        let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
+
+        // Pass 1: every pixel, full grid or (adaptive) centre ray only.
+        let first_spp = if adaptive { 1 } else { spp };
+        let results: Vec<(Vec<PixelSample>, RenderStats)> = tiles
+            .par_iter()
+            .map(|tile| {
+                let r = self.render_tile(tile, first_spp);
+                tick();
+                r
+            })
+            .collect();
+        let mut pixels = vec![MISS; (w * h) as usize];
+        let mut stats = RenderStats::default();
+        for (tile, (px, st)) in tiles.iter().zip(&results) {
+            stats.add(st);
+            for y in 0..tile.h {
+                let row = ((tile.y0 + y) * w + tile.x0) as usize;
+                let src = (y * tile.w) as usize;
+                pixels[row..row + tile.w as usize].copy_from_slice(&px[src..src + tile.w as usize]);
+            }
+        }
+        drop(results);
+
+        // Pass 2 (adaptive): the full grid on edge pixels only.
+        if adaptive {
+            let mask = edge_mask(&pixels, w, h);
+            let pixels_ref = &pixels;
+            let updates: Vec<(Vec<(usize, Vec3)>, RenderStats)> = tiles
+                .par_iter()
+                .map(|tile| {
+                    let r = self.refine_tile(tile, &mask, pixels_ref);
+                    tick();
+                    r
+                })
+                .collect();
+            for (up, st) in &updates {
+                stats.add(st);
+                for &(i, c) in up {
+                    pixels[i].color = c;
+                }
+            }
+        }
+
+        let frame = Frame {
+            width: w,
+            height: h,
+            color: pixels.iter().map(|p| p.color).collect(),
+            depth: pixels.iter().map(|p| p.depth).collect(),
+            normal: pixels.iter().map(|p| p.normal).collect(),
+            steps: pixels.iter().map(|p| p.steps).collect(),
+            position: pixels.iter().map(|p| p.position).collect(),
+            material: pixels.iter().map(|p| p.albedo).collect(),
+        };
+        (frame, stats)
+    }
+
+    /// Renders every pixel of `tile` with an `spp × spp` grid; returns the
+    /// samples row-major within the tile.
+    fn render_tile(&self, tile: &Tile, spp: u32) -> (Vec<PixelSample>, RenderStats) {
+        let mut shader = self.shader();
+        let mut stats = RenderStats { tiles: 1, ..RenderStats::default() };
+        let mut out = Vec::with_capacity((tile.w * tile.h) as usize);
+        for j in tile.y0..tile.y0 + tile.h {
+            for i in tile.x0..tile.x0 + tile.w {
+                let sample = if spp == 1 {
+                    let s = shader.primary(&self.camera.pixel_ray(i, j));
+                    stats.primary_rays += 1;
+                    stats.primary_steps += s.steps as u64;
+                    s
+                } else {
+                    stats.supersampled_pixels += 1;
+                    self.grid_pixel(&mut shader, &mut stats, i, j, spp, None)
+                };
+                out.push(sample);
+            }
+        }
+        stats.evaluations = shader.evaluations();
+        (out, stats)
+    }
+
+    /// The grid-averaged sample of pixel `(i, j)`. `centre`, when given, is
+    /// the already traced centre sample (reused, not traced again).
+    fn grid_pixel(
+        &self,
+        shader: &mut Shader<'_>,
+        stats: &mut RenderStats,
+        i: u32,
+        j: u32,
+        spp: u32,
+        centre: Option<&PixelSample>,
+    ) -> PixelSample {
+        let inv = 1.0 / spp as f32;
+        let mid = (spp % 2 == 1).then_some(spp / 2);
+        let mut sum = Vec3::ZERO;
+        let mut aov = centre.copied();
+        for b in 0..spp {
+            for a in 0..spp {
+                let is_centre = mid == Some(a) && mid == Some(b);
+                if is_centre {
+                    if let Some(c) = centre {
+                        sum += c.color;
+                        continue;
+                    }
+                }
+                let x = i as f32 + (a as f32 + 0.5) * inv;
+                let y = j as f32 + (b as f32 + 0.5) * inv;
+                let s = shader.primary(&self.camera.ray(x, y));
+                stats.primary_rays += 1;
+                stats.primary_steps += s.steps as u64;
+                sum += s.color;
+                if is_centre {
+                    aov = Some(s);
+                }
+            }
+        }
+        let mut out = aov.unwrap_or_else(|| {
+            let s = shader.probe(&self.camera.pixel_ray(i, j));
+            stats.primary_rays += 1;
+            stats.primary_steps += s.steps as u64;
+            s
+        });
+        out.color = sum * (inv * inv);
+        out
+    }
+
+    /// Supersamples the pixels of `tile` flagged in `mask`; returns their
+    /// new colours by image index.
+    fn refine_tile(&self, tile: &Tile, mask: &[bool], pixels: &[PixelSample]) -> (Vec<(usize, Vec3)>, RenderStats) {
+        let mut shader = self.shader();
+        let mut stats = RenderStats { tiles: 1, ..RenderStats::default() };
+        let mut out = Vec::new();
+        let w = self.opts.width;
+        for j in tile.y0..tile.y0 + tile.h {
+            for i in tile.x0..tile.x0 + tile.w {
+                let idx = (j * w + i) as usize;
+                if !mask[idx] {
+                    continue;
+                }
+                stats.supersampled_pixels += 1;
+                let s = self.grid_pixel(&mut shader, &mut stats, i, j, self.opts.spp, Some(&pixels[idx]));
+                out.push((idx, s.color));
+            }
+        }
+        stats.evaluations = shader.evaluations();
+        (out, stats)
+    }
+}
+
+const MISS: PixelSample = PixelSample {
+    color: Vec3::ZERO,
+    depth: f32::INFINITY,
+    normal: Vec3::ZERO,
+    steps: 0,
+    position: Vec3::INFINITY,
+    albedo: Vec3::ZERO,
+};
+
+/// Pixels that differ from one of their 8 neighbours enough to need
+/// supersampling: hit against miss, depths differing by more than 5%, normals
+/// more than about 25° apart, albedos or (roughly gamma-encoded) colours
+/// differing by more than 4% in a channel.
+pub fn edge_mask(pixels: &[PixelSample], width: u32, height: u32) -> Vec<bool> {
+    let (w, h) = (width as i64, height as i64);
+    let differs = |a: &PixelSample, b: &PixelSample| -> bool {
+        let (ha, hb) = (a.depth.is_finite(), b.depth.is_finite());
+        if ha != hb {
+            return true;
+        }
+        let perceptual = |c: Vec3| c.max(Vec3::ZERO).powf(1.0 / 2.2);
+        if (perceptual(a.color) - perceptual(b.color)).abs().max_element() > 0.04 {
+            return true;
+        }
+        if !ha {
+            return false;
+        }
+        (a.depth - b.depth).abs() > 0.05 * a.depth.min(b.depth)
+            || a.normal.dot(b.normal) < 0.9
+            || (a.albedo - b.albedo).abs().max_element() > 0.04
+    };
+    let mut mask = vec![false; pixels.len()];
+    for y in 0..h {
+        for x in 0..w {
+            let i = (y * w + x) as usize;
+            'n: for dy in -1..=1i64 {
+                for dx in -1..=1i64 {
+                    let (nx, ny) = (x + dx, y + dy);
+                    if (dx, dy) == (0, 0) || nx < 0 || ny < 0 || nx >= w || ny >= h {
+                        continue;
+                    }
+                    if differs(&pixels[i], &pixels[(ny * w + nx) as usize]) {
+                        mask[i] = true;
+                        break 'n;
+                    }
+                }
+            }
+        }
+    }
+    mask
 }

@@ -1,0 +1,252 @@
+//! Primary rays (§2.1 of the paper): a look-at camera turned into a ray
+//! generator for an image of a given size.
+//!
+//! Conventions (the same as [`Camera`]'s): right-handed world, +y up;
+//! `forward = normalize(target - eye)`, `right = normalize(cross(forward,
+//! up))`, `true_up = cross(right, forward)`. Pixel coordinates are
+//! continuous: `(0, 0)` is the top-left corner of the image, `(width,
+//! height)` the bottom-right one, and pixel `(i, j)` (column from the left,
+//! row from the top) covers `[i, i+1] × [j, j+1]` with its centre at
+//! `(i + 0.5, j + 0.5)`. Columns grow along `right`, rows along `-true_up`.
+//!
+//! Unlike the paper's fragment, which maps the image plane to `[-1, 1]²`
+//! whatever the aspect ratio, the horizontal extent here is the vertical
+//! one times `width / height`, so pixels are square.
+
+use glam::Vec3;
+
+use crate::scene::{Camera, Projection};
+
+/// A ray `o + t·d` with a unit-length direction, so `t` is a Euclidean
+/// distance.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    pub origin: Vec3,
+    pub dir: Vec3,
+}
+
+impl Ray {
+    /// The point at parameter `t`: `origin + t·dir` (equation (14)).
+    #[inline]
+    pub fn at(&self, t: f32) -> Vec3 {
+        self.origin + t * self.dir
+    }
+}
+
+/// Why a [`Camera`] cannot produce rays.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum CameraError {
+    #[error("camera eye and target coincide (or are not finite): no view direction")]
+    NoDirection,
+    #[error("camera up vector is zero or parallel to the view direction")]
+    BadUp,
+    #[error("perspective field of view must be in (0, 180) degrees, got {0}")]
+    BadFov(f32),
+    #[error("orthographic view height must be positive, got {0}")]
+    BadHeight(f32),
+    #[error("image size must be positive, got {0}x{1}")]
+    BadSize(u32, u32),
+}
+
+/// A camera set up for one image size: the orthonormal frame and the
+/// image-plane scale. Cheap to copy; build it once per render.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct RayGenerator {
+    eye: Vec3,
+    forward: Vec3,
+    right: Vec3,
+    up: Vec3,
+    /// Image-plane half height: `tan(fov/2)` at unit distance for a
+    /// perspective camera, half the view height for an orthographic one.
+    half_height: f32,
+    aspect: f32,
+    width: f32,
+    height: f32,
+    orthographic: bool,
+}
+
+impl RayGenerator {
+    /// Sets up `camera` for a `width × height` image.
+    pub fn new(camera: &Camera, width: u32, height: u32) -> Result<RayGenerator, CameraError> {
+        if width == 0 || height == 0 {
+            return Err(CameraError::BadSize(width, height));
+        }
+        let forward = (camera.target - camera.eye).try_normalize().ok_or(CameraError::NoDirection)?;
+        if !camera.eye.is_finite() {
+            return Err(CameraError::NoDirection);
+        }
+        let right = forward.cross(camera.up).try_normalize().ok_or(CameraError::BadUp)?;
+        // A nearly parallel up vector would give a right vector dominated by
+        // rounding error: refuse it rather than render a spinning frame.
+        if forward.cross(camera.up).length() < 1e-6 * camera.up.length() {
+            return Err(CameraError::BadUp);
+        }
+        let up = right.cross(forward);
+        let (half_height, orthographic) = match camera.projection {
+            Projection::Perspective { fov_degrees } => {
+                if !(fov_degrees > 0.0 && fov_degrees < 180.0) {
+                    return Err(CameraError::BadFov(fov_degrees));
+                }
+                ((0.5 * fov_degrees).to_radians().tan(), false)
+            }
+            Projection::Orthographic { height } => {
+                if !(height > 0.0 && height.is_finite()) {
+                    return Err(CameraError::BadHeight(height));
+                }
+                (0.5 * height, true)
+            }
+        };
+        Ok(RayGenerator {
+            eye: camera.eye,
+            forward,
+            right,
+            up,
+            half_height,
+            aspect: width as f32 / height as f32,
+            width: width as f32,
+            height: height as f32,
+            orthographic,
+        })
+    }
+
+    /// The unit view direction.
+    pub fn forward(&self) -> Vec3 {
+        self.forward
+    }
+
+    /// The unit right vector (image columns grow along it).
+    pub fn right(&self) -> Vec3 {
+        self.right
+    }
+
+    /// The true up vector, orthogonal to `forward` and `right` (image rows
+    /// grow along its opposite).
+    pub fn up(&self) -> Vec3 {
+        self.up
+    }
+
+    /// The ray through the continuous pixel coordinate `(x, y)`, measured
+    /// in pixels from the top-left corner of the image; pixel `(i, j)` has
+    /// its centre at `(i + 0.5, j + 0.5)`. The direction has unit length.
+    ///
+    /// Perspective: from the eye through the image plane at unit distance,
+    /// `forward + u·right + v·up` with `u = (2x/w - 1)·aspect·tan(fov/2)`
+    /// and `v = (1 - 2y/h)·tan(fov/2)`. Orthographic: parallel to `forward`
+    /// from `eye + u·right + v·up` with `tan(fov/2)` replaced by half the
+    /// view height.
+    #[inline]
+    pub fn ray(&self, x: f32, y: f32) -> Ray {
+        let u = (2.0 * x / self.width - 1.0) * self.aspect * self.half_height;
+        let v = (1.0 - 2.0 * y / self.height) * self.half_height;
+        if self.orthographic {
+            Ray { origin: self.eye + u * self.right + v * self.up, dir: self.forward }
+        } else {
+            Ray { origin: self.eye, dir: (self.forward + u * self.right + v * self.up).normalize() }
+        }
+    }
+
+    /// The ray through the centre of pixel `(i, j)`.
+    #[inline]
+    pub fn pixel_ray(&self, i: u32, j: u32) -> Ray {
+        self.ray(i as f32 + 0.5, j as f32 + 0.5)
+    }
+
+    /// The angle in radians subtended by one pixel at the image centre:
+    /// `2·tan(fov/2) / height` for a perspective camera, 0 for an
+    /// orthographic one (whose footprint does not grow with distance).
+    pub fn pixel_angle(&self) -> f32 {
+        if self.orthographic {
+            0.0
+        } else {
+            2.0 * self.half_height / self.height
+        }
+    }
+
+    /// The width of one pixel's footprint at distance `t` along a ray,
+    /// `base + t·pixel_angle` where `base` is the pixel size at the eye (0
+    /// for perspective, `view height / image height` for orthographic).
+    #[inline]
+    pub fn footprint(&self, t: f32) -> f32 {
+        if self.orthographic {
+            2.0 * self.half_height / self.height
+        } else {
+            t * self.pixel_angle()
+        }
+    }
+
+    /// The [`Footprint`] of this camera's pixels.
+    pub fn footprint_model(&self) -> Footprint {
+        if self.orthographic {
+            Footprint { base: 2.0 * self.half_height / self.height, slope: 0.0 }
+        } else {
+            Footprint { base: 0.0, slope: self.pixel_angle() }
+        }
+    }
+}
+
+/// The width of a pixel's footprint as an affine function of the distance
+/// along the ray: `base + slope·t`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Footprint {
+    pub base: f32,
+    pub slope: f32,
+}
+
+impl Footprint {
+    /// No footprint: for rays that do not belong to a pixel.
+    pub const ZERO: Footprint = Footprint { base: 0.0, slope: 0.0 };
+
+    #[inline]
+    pub fn at(&self, t: f32) -> f32 {
+        self.base + self.slope * t
+    }
+
+    /// The footprint of a secondary ray that leaves a surface at distance
+    /// `t` along its parent: it starts as wide as the parent's footprint
+    /// there and widens at the same angle (a mirror keeps the cone).
+    pub fn continued(&self, t: f32) -> Footprint {
+        Footprint { base: self.at(t), slope: self.slope }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn cam(projection: Projection) -> Camera {
+        Camera { eye: Vec3::new(0.0, 0.0, 5.0), target: Vec3::ZERO, up: Vec3::Y, projection }
+    }
+
+    #[test]
+    fn centre_ray_looks_forward_and_corners_are_oriented() {
+        let g = RayGenerator::new(&cam(Projection::Perspective { fov_degrees: 90.0 }), 200, 100).unwrap();
+        let c = g.ray(100.0, 50.0);
+        assert!((c.dir - Vec3::NEG_Z).length() < 1e-6);
+        // Top-left corner: left (-x) and up (+y); tan(45°) = 1, aspect 2.
+        let tl = g.ray(0.0, 0.0).dir;
+        let expect = Vec3::new(-2.0, 1.0, -1.0).normalize();
+        assert!((tl - expect).length() < 1e-6, "{tl}");
+        assert!((g.ray(17.3, 88.1).dir.length() - 1.0).abs() < 1e-6);
+    }
+
+    #[test]
+    fn orthographic_rays_are_parallel() {
+        let g = RayGenerator::new(&cam(Projection::Orthographic { height: 4.0 }), 100, 100).unwrap();
+        let r = g.ray(0.0, 0.0);
+        assert_eq!(r.dir, Vec3::NEG_Z);
+        assert!((r.origin - Vec3::new(-2.0, 2.0, 5.0)).length() < 1e-6);
+        assert!((g.footprint(123.0) - 0.04).abs() < 1e-7);
+    }
+
+    #[test]
+    fn degenerate_cameras_are_errors() {
+        let mut c = cam(Projection::Perspective { fov_degrees: 45.0 });
+        c.up = Vec3::Z;
+        assert_eq!(RayGenerator::new(&c, 10, 10), Err(CameraError::BadUp));
+        c.up = Vec3::Y;
+        c.target = c.eye;
+        assert_eq!(RayGenerator::new(&c, 10, 10), Err(CameraError::NoDirection));
+        let c = cam(Projection::Perspective { fov_degrees: 180.0 });
+        assert!(RayGenerator::new(&c, 10, 10).is_err());
+    }
+}

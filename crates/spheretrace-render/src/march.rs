@@ -1,0 +1,457 @@
+//! Sphere tracing (§2 of the paper, Hart 1994): march a ray through a
+//! distance field in steps of `D / L` until it comes within ε of a surface.
+//!
+//! ```text
+//! ray(t) = o + t·d                      |d| = 1, equation (14)
+//! t_{n+1} = t_n + D(ray(t_n)) / L        L = shape.lipschitz()
+//! hit  when D(ray(t))/L < ε(t)           ε absolute or the pixel footprint
+//! miss when t leaves the bounding box or passes max_distance
+//! ```
+//!
+//! Because `D / L` never exceeds the distance to the nearest surface, a step
+//! never crosses one. Decisions made here, each at its point in the code:
+//!
+//! * **Bounding box.** The march starts where the ray enters the shape's
+//!   [`Aabb`](spheretrace_core::Aabb) and gives up where it leaves it; rays
+//!   that miss the box cost no evaluation at all. Boxes may be infinite.
+//! * **Starting inside a solid.** [`InsideStart::MarchOut`] (primary rays)
+//!   walks out of the solid and then traces on, so a camera inside a solid
+//!   sees the scene with that solid clipped away, like a near plane, rather
+//!   than a screen-filling surface. [`InsideStart::Hit`] reports a hit at the
+//!   start instead (for rays where "inside" means "blocked").
+//! * **Step limit.** A ray that runs out of steps is a grazing ray creeping
+//!   along a surface. It counts as a hit when it is within
+//!   [`GRAZING_FACTOR`]`·ε` of the surface (at pixel scale it *is* on the
+//!   silhouette), otherwise as a miss ([`Outcome::Exhausted`]).
+//! * **Refinement.** The ε test stops up to ε short of the surface (much
+//!   more along a grazing ray). After a hit, [`refine`] moves the point onto
+//!   the surface with safeguarded secant steps and, if one of them lands
+//!   inside, a bracketed false-position search, so the reported depth is
+//!   within `1e-5·max(1, t)` of the true surface for exact fields whatever ε
+//!   was, and always on the outside of it.
+
+use glam::Vec3;
+use spheretrace_core::{Aabb, Node, Sample, Shape};
+
+use crate::camera::{Footprint, Ray};
+use crate::scene::{Epsilon, NormalMethod};
+
+/// A ray that runs out of steps within `GRAZING_FACTOR · ε` of a surface
+/// counts as a hit.
+pub const GRAZING_FACTOR: f32 = 4.0;
+
+/// Relative tolerance of the refined hit distance: `REFINE_TOLERANCE ·
+/// max(1, t)`.
+pub const REFINE_TOLERANCE: f32 = 1e-5;
+
+/// Most secant steps of the refinement.
+const MAX_SECANT_STEPS: u32 = 12;
+/// Most false-position steps once the surface is bracketed.
+const MAX_BRACKET_STEPS: u32 = 24;
+/// A secant step is at most this many sphere steps long, so that it cannot
+/// leap across a thin wall that the sphere steps would have found.
+const MAX_SECANT_STRETCH: f32 = 8.0;
+
+/// The distance field as the marcher sees it: `D / L` (a lower bound of the
+/// distance to the surface), with the bounding box and an evaluation
+/// counter.
+///
+/// The [`Shape`] is shared by every thread; each thread owns its `Field`,
+/// whose counter is its scratch state.
+///
+/// # Culling the top-level union
+///
+/// Scenes are usually a union of objects, and a point is near only a few of
+/// them. When the root is a union (possibly under a material tag),
+/// [`Field::distance`] evaluates the child whose bounding box is nearest
+/// first and skips every child whose box is at least as far as the best
+/// value so far: its true distance is at least its box distance, so
+/// skipping it cannot raise the result above the true distance to the
+/// union. For exact children the result equals the reference `min`
+/// exactly; for bounds it may be larger than the reference value but is
+/// still a bound. Normals and materials use the reference evaluator.
+#[derive(Debug)]
+pub struct Field<'a> {
+    shape: &'a Shape,
+    inv_lipschitz: f32,
+    bounds: Aabb,
+    /// The root union's children with their boxes; empty when the root is
+    /// not a union.
+    children: Vec<(Aabb, &'a Shape)>,
+    /// Scratch: the children's box distances at the current point.
+    box_distances: Vec<f32>,
+    evaluations: u64,
+}
+
+impl<'a> Field<'a> {
+    /// Wraps `shape`. A Lipschitz bound that is not finite and positive is
+    /// treated as 1 (the renderer rejects such shapes before getting here).
+    pub fn new(shape: &'a Shape) -> Field<'a> {
+        let l = shape.lipschitz();
+        let inv_lipschitz = if l.is_finite() && l > 0.0 { 1.0 / l } else { 1.0 };
+        let mut root = shape;
+        while let Node::Material { shape, .. } = root.node() {
+            root = shape;
+        }
+        let children = match root.node() {
+            Node::Union(v) if v.len() > 1 => v.iter().map(|c| (c.bounds(), c)).collect(),
+            _ => Vec::new(),
+        };
+        let box_distances = vec![0.0; children.len()];
+        Field { shape, inv_lipschitz, bounds: shape.bounds(), children, box_distances, evaluations: 0 }
+    }
+
+    pub fn shape(&self) -> &'a Shape {
+        self.shape
+    }
+
+    /// The shape's bounding box.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// `D(p) / L`: never larger than the distance from `p` to the surface
+    /// (with the top-level union culled, see the type's docs).
+    #[inline]
+    pub fn distance(&mut self, p: Vec3) -> f32 {
+        self.evaluations += 1;
+        if self.children.is_empty() {
+            return self.shape.distance(p) * self.inv_lipschitz;
+        }
+        // Box distances are true distances; compare them with D/L.
+        let mut first = 0;
+        let mut first_d = f32::INFINITY;
+        for (i, (b, _)) in self.children.iter().enumerate() {
+            let d = b.distance(p);
+            self.box_distances[i] = d;
+            if d < first_d {
+                (first, first_d) = (i, d);
+            }
+        }
+        let mut best = self.children[first].1.distance(p) * self.inv_lipschitz;
+        for (i, (_, c)) in self.children.iter().enumerate() {
+            if i != first && self.box_distances[i] < best {
+                best = best.min(c.distance(p) * self.inv_lipschitz);
+            }
+        }
+        best
+    }
+
+    /// `D(p) / L` by the reference evaluator, without culling (counted).
+    pub fn distance_reference(&mut self, p: Vec3) -> f32 {
+        self.evaluations += 1;
+        self.shape.distance(p) * self.inv_lipschitz
+    }
+
+    /// The raw field value and material at `p` (one evaluation).
+    pub fn sample(&mut self, p: Vec3) -> Sample {
+        self.evaluations += 1;
+        self.shape.sample(p)
+    }
+
+    /// The unit normal at `p` by `method`, or zero where the gradient
+    /// vanishes.
+    pub fn normal(&mut self, p: Vec3, method: NormalMethod) -> Vec3 {
+        let g = match method {
+            NormalMethod::Central { delta } => {
+                self.evaluations += 6;
+                self.shape.gradient_central(p, delta)
+            }
+            NormalMethod::Tetrahedron { delta } => {
+                self.evaluations += 4;
+                self.shape.gradient_tetra(p, delta)
+            }
+        };
+        g.normalize_or_zero()
+    }
+
+    /// Field evaluations so far.
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
+    }
+}
+
+/// What to do when the ray starts inside a solid.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum InsideStart {
+    /// Report a hit at the start of the ray (`t = t_min`), unrefined.
+    Hit,
+    /// Walk out of the solid (steps of `max(|D|/L, ε)`) and trace on from
+    /// there; the exit surface itself is not a hit.
+    MarchOut,
+}
+
+/// Settings of one march.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct MarchParams {
+    pub max_steps: u32,
+    pub max_distance: f32,
+    pub epsilon: Epsilon,
+    /// The pixel footprint, for [`Epsilon::PixelFootprint`].
+    pub footprint: Footprint,
+    /// The march starts at `t_min` (or the box entry, if later).
+    pub t_min: f32,
+    pub inside: InsideStart,
+}
+
+impl MarchParams {
+    /// The hit threshold ε at distance `t`.
+    #[inline]
+    pub fn epsilon_at(&self, t: f32) -> f32 {
+        match self.epsilon {
+            Epsilon::Absolute(e) => e,
+            Epsilon::PixelFootprint { factor, min } => (factor * self.footprint.at(t)).max(min),
+        }
+    }
+}
+
+/// How a march ended.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outcome {
+    /// Within ε of a surface (or started inside with [`InsideStart::Hit`]).
+    Hit,
+    /// Left the bounding box or passed `max_distance` (or missed the box).
+    Miss,
+    /// Ran out of steps away from any surface; treated as a miss.
+    Exhausted,
+}
+
+/// The result of [`march`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct March {
+    pub outcome: Outcome,
+    /// The refined hit distance for a hit; where the march stopped
+    /// otherwise.
+    pub t: f32,
+    /// Sphere-tracing steps (field evaluations of the march proper, not
+    /// counting the refinement).
+    pub steps: u32,
+    /// The ray's origin was inside a solid.
+    pub started_inside: bool,
+}
+
+impl March {
+    pub fn is_hit(&self) -> bool {
+        self.outcome == Outcome::Hit
+    }
+}
+
+/// Sphere-traces `ray` through `field`. See the module docs for the
+/// decisions taken at the box, inside the solid, at the step limit and
+/// after the hit.
+pub fn march(field: &mut Field<'_>, ray: &Ray, params: &MarchParams) -> March {
+    let stop = |outcome, t, steps, started_inside| March { outcome, t, steps, started_inside };
+    let Some((box_in, box_out)) = field.bounds().ray_interval(ray.origin, ray.dir) else {
+        return stop(Outcome::Miss, f32::INFINITY, 0, false);
+    };
+    let t_start = box_in.max(params.t_min);
+    let t_end = box_out.min(params.max_distance);
+    // (NaN bounds fail the comparison and count as a miss too.)
+    if t_start.partial_cmp(&t_end).is_none_or(|o| o.is_gt()) || params.max_steps == 0 {
+        return stop(Outcome::Miss, f32::INFINITY, 0, false);
+    }
+
+    let mut t = t_start;
+    let mut d = field.distance(ray.at(t));
+    let mut steps = 1u32;
+    // A negative value at the box entry (rather than at the origin) is a
+    // surface lying on the box face: an ordinary hit, handled below.
+    let started_inside = d < 0.0 && box_in <= params.t_min;
+    if started_inside {
+        match params.inside {
+            InsideStart::Hit => return stop(Outcome::Hit, t, steps, true),
+            InsideStart::MarchOut => loop {
+                // Inside, |D|/L is still a lower bound of the distance to the
+                // exit surface; at least ε per step so that we get clear of
+                // it instead of stopping on it.
+                let eps = params.epsilon_at(t);
+                if d >= eps {
+                    break;
+                }
+                if steps >= params.max_steps {
+                    return stop(Outcome::Exhausted, t, steps, true);
+                }
+                t += d.abs().max(eps);
+                if t > t_end {
+                    return stop(Outcome::Miss, t, steps, true);
+                }
+                d = field.distance(ray.at(t));
+                steps += 1;
+            },
+        }
+    }
+
+    let mut prev = (f32::NAN, f32::NAN);
+    loop {
+        let eps = params.epsilon_at(t);
+        if d < eps {
+            let t = refine(field, ray, prev, (t, d));
+            return stop(Outcome::Hit, t, steps, started_inside);
+        }
+        if steps >= params.max_steps {
+            break;
+        }
+        prev = (t, d);
+        t += d;
+        if t > t_end {
+            return stop(Outcome::Miss, t, steps, started_inside);
+        }
+        d = field.distance(ray.at(t));
+        steps += 1;
+    }
+    // Out of steps: a grazing ray. Near the surface it is on the silhouette
+    // at pixel scale, so keep it (refinement finds the surface if the ray
+    // does cross it, and otherwise keeps the closest point); far from it,
+    // it is more honest to show the background than an arbitrary point.
+    if d < GRAZING_FACTOR * params.epsilon_at(t) {
+        let t = refine(field, ray, prev, (t, d));
+        stop(Outcome::Hit, t, steps, started_inside)
+    } else {
+        stop(Outcome::Exhausted, t, steps, started_inside)
+    }
+}
+
+/// Moves a hit found at `cur = (t, D/L)` onto the surface along the ray and
+/// returns the refined `t`. `prev` is the previous sample of the march
+/// (NaN when the hit came at the first one), used for the first secant
+/// slope.
+///
+/// Secant steps `s = -f / f'` estimate the remaining distance to the
+/// surface, with `f'` from the last two samples. Each step is at least a
+/// sphere step `f` (which is safe and always progress) and at most
+/// [`MAX_SECANT_STRETCH`] of them. A step that lands inside (`f < 0`)
+/// brackets the surface, and false position (Illinois) narrows the bracket
+/// to the tolerance; the outside end is returned, so the point never lies
+/// past the surface. A step that does not reduce `f` means the ray passes
+/// the surface without crossing it (a near miss within ε); the closest
+/// point found is kept.
+pub fn refine(field: &mut Field<'_>, ray: &Ray, prev: (f32, f32), cur: (f32, f32)) -> f32 {
+    let (mut tp, mut fp) = prev;
+    let (mut ta, mut fa) = cur;
+    let tol = REFINE_TOLERANCE * ta.abs().max(1.0);
+    if fa < 0.0 {
+        // Only possible for a surface on the box face at the first sample,
+        // or through rounding: there is no outside sample to bracket with.
+        return ta;
+    }
+    for _ in 0..MAX_SECANT_STEPS {
+        if fa == 0.0 {
+            return ta;
+        }
+        let slope = (fa - fp) / (ta - tp);
+        // NaN (no previous sample) or a rising field: plain sphere step.
+        let s = if slope < 0.0 { -fa / slope } else { fa };
+        let s = s.clamp(fa, MAX_SECANT_STRETCH * fa);
+        if s < tol {
+            return ta;
+        }
+        let tn = ta + s;
+        let fnew = field.distance(ray.at(tn));
+        if fnew < 0.0 {
+            return bracket(field, ray, (ta, fa), (tn, fnew), tol);
+        }
+        if fnew >= fa {
+            return ta;
+        }
+        (tp, fp) = (ta, fa);
+        (ta, fa) = (tn, fnew);
+    }
+    ta
+}
+
+/// Illinois false position on `[a, b]` with `f(a) >= 0 > f(b)`, until the
+/// bracket is narrower than `tol`; returns the outside end.
+fn bracket(field: &mut Field<'_>, ray: &Ray, a: (f32, f32), b: (f32, f32), tol: f32) -> f32 {
+    let ((mut ta, mut fa), (mut tb, mut fb)) = (a, b);
+    let mut last_side = 0i8;
+    for _ in 0..MAX_BRACKET_STEPS {
+        if tb - ta <= tol {
+            break;
+        }
+        let tm = (ta * fb - tb * fa) / (fb - fa);
+        // Fall back to bisection when false position degenerates.
+        let tm = if tm > ta && tm < tb { tm } else { 0.5 * (ta + tb) };
+        let fm = field.distance(ray.at(tm));
+        if fm < 0.0 {
+            (tb, fb) = (tm, fm);
+            if last_side == -1 {
+                fa *= 0.5;
+            }
+            last_side = -1;
+        } else {
+            (ta, fa) = (tm, fm);
+            if fm == 0.0 {
+                break;
+            }
+            if last_side == 1 {
+                fb *= 0.5;
+            }
+            last_side = 1;
+        }
+    }
+    ta
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use spheretrace_core::{plane, sphere};
+
+    fn params(eps: f32) -> MarchParams {
+        MarchParams {
+            max_steps: 256,
+            max_distance: 100.0,
+            epsilon: Epsilon::Absolute(eps),
+            footprint: Footprint::ZERO,
+            t_min: 0.0,
+            inside: InsideStart::MarchOut,
+        }
+    }
+
+    #[test]
+    fn head_on_sphere_hit_is_refined() {
+        let s = sphere(1.0);
+        let mut f = Field::new(&s);
+        let ray = Ray { origin: Vec3::new(0.0, 0.0, 5.0), dir: Vec3::NEG_Z };
+        for eps in [1e-4, 1e-2, 0.1, 0.5] {
+            let m = march(&mut f, &ray, &params(eps));
+            assert!(m.is_hit());
+            assert!((m.t - 4.0).abs() < 4e-5, "eps {eps}: t = {}", m.t);
+            assert!(m.t <= 4.0 + 1e-6);
+        }
+    }
+
+    #[test]
+    fn inside_start_marches_out_or_hits() {
+        let s = sphere(1.0) | sphere(1.0).translate(0.0, 0.0, -5.0);
+        let mut f = Field::new(&s);
+        let ray = Ray { origin: Vec3::ZERO, dir: Vec3::NEG_Z };
+        let m = march(&mut f, &ray, &params(1e-4));
+        assert!(m.is_hit() && m.started_inside);
+        assert!((m.t - 4.0).abs() < 1e-4, "{}", m.t);
+        let m = march(&mut f, &ray, &MarchParams { inside: InsideStart::Hit, ..params(1e-4) });
+        assert!(m.is_hit() && m.t == 0.0);
+    }
+
+    #[test]
+    fn box_miss_costs_nothing() {
+        let s = sphere(1.0);
+        let mut f = Field::new(&s);
+        let ray = Ray { origin: Vec3::new(0.0, 3.0, 5.0), dir: Vec3::NEG_Z };
+        let m = march(&mut f, &ray, &params(1e-4));
+        assert_eq!((m.outcome, m.steps, f.evaluations()), (Outcome::Miss, 0, 0));
+    }
+
+    #[test]
+    fn grazing_plane_terminates() {
+        let s = plane(Vec3::Y, 0.0);
+        let mut f = Field::new(&s);
+        let ray = Ray { origin: Vec3::new(0.0, 1.0, 0.0), dir: Vec3::new(1.0, -1e-3, 0.0).normalize() };
+        let m = march(&mut f, &ray, &MarchParams { max_distance: 1e4, ..params(1e-4) });
+        // Analytic hit at t ≈ 1000 (|d| ≈ 1): a hit, exhausted or not.
+        if m.is_hit() {
+            assert!((m.t - 1000.0005).abs() < 0.02, "{}", m.t);
+        }
+        assert!(m.steps <= 256);
+    }
+}

@@ -1,0 +1,152 @@
+//! Built-in scenes, by name: [`builtin`] and [`builtin_names`].
+//!
+//! | name      | contents |
+//! |-----------|----------|
+//! | `default` | a sphere, a rounded box, a smooth blob, a CSG piece, a capsule and a mirror ball on a ground plane; soft shadows and AO; looks right at 1280×720 |
+//! | `spheres` | a sphere of radius 1 and a box beside it |
+//! | `figure1` | a sphere above a ground plane, like Figure 1 of the paper |
+//! | `csg`     | a sphere intersected with a box, drilled through on three axes |
+//!
+//! Every scene uses two lights, a warm key (directional, the sun) and a cool
+//! fill (point).
+
+use glam::Vec3;
+use spheretrace_core::{cuboid, plane, sphere, Material, Shape};
+
+use crate::scene::{Background, Camera, Light, Projection, Scene, Settings};
+
+/// The names accepted by [`builtin`], `default` first.
+pub fn builtin_names() -> &'static [&'static str] {
+    &["default", "spheres", "figure1", "csg"]
+}
+
+/// The built-in scene called `name`, or `None`.
+pub fn builtin(name: &str) -> Option<Scene> {
+    match name {
+        "default" => Some(default_scene()),
+        "spheres" => Some(spheres()),
+        "figure1" => Some(figure1()),
+        "csg" => Some(csg()),
+        _ => None,
+    }
+}
+
+/// A warm sun from the upper left and a cool point fill from the right
+/// front.
+fn two_lights(sun_softness: f32) -> Vec<Light> {
+    vec![
+        Light::Directional {
+            direction: Vec3::new(0.7, -0.85, 0.2),
+            color: Vec3::new(1.0, 0.92, 0.8),
+            intensity: 1.25,
+            softness: sun_softness,
+        },
+        Light::Point {
+            position: Vec3::new(6.0, 4.0, 6.0),
+            color: Vec3::new(0.55, 0.7, 1.0),
+            intensity: 0.2,
+            softness: 0.08,
+            falloff: false,
+        },
+    ]
+}
+
+fn look(eye: Vec3, target: Vec3, fov_degrees: f32) -> Camera {
+    Camera { eye, target, up: Vec3::Y, projection: Projection::Perspective { fov_degrees } }
+}
+
+fn ground() -> Shape {
+    plane(Vec3::Y, 0.0).material(Material { specular: 0.05, ..Material::from_color(Vec3::new(0.36, 0.35, 0.33)) })
+}
+
+/// A cylinder of radius `r` along y: a capsule long enough that the parts
+/// used by the CSG are all straight.
+// TODO: use the core's cylinder primitive once it exists.
+fn drill(r: f32) -> Shape {
+    sphere(r).elongate(Vec3::new(0.0, 10.0, 0.0))
+}
+
+/// The `csg` piece: sphere ∩ box, minus three drills, centred at the origin
+/// with half size `s`.
+fn csg_piece(s: f32) -> Shape {
+    let body = sphere(1.3 * s) & cuboid(Vec3::splat(s));
+    let r = 0.5 * s;
+    let holes = drill(r) | drill(r).rotate_x(90.0) | drill(r).rotate_z(90.0);
+    body - holes
+}
+
+fn default_scene() -> Scene {
+    let plastic = |r: f32, g: f32, b: f32| Material {
+        specular: 0.5,
+        shininess: 48.0,
+        ..Material::from_color(Vec3::new(r, g, b))
+    };
+    let red_ball = sphere(1.0).translate(-2.4, 1.0, -0.4).material(plastic(0.8, 0.12, 0.1));
+    let blue_box = cuboid(Vec3::new(0.55, 0.55, 0.55))
+        .round(0.12)
+        .rotate_y(30.0)
+        .translate(-0.35, 0.67, -1.8)
+        .material(plastic(0.1, 0.3, 0.85));
+    let blob = sphere(0.55)
+        .translate(0.0, 0.55, 0.0)
+        .smooth_union(&sphere(0.38).translate(0.25, 1.15, 0.1), 0.35)
+        .smooth_union(&sphere(0.25).translate(-0.2, 1.55, -0.05), 0.25)
+        .translate(0.55, 0.0, 0.5)
+        .material(Material { specular: 0.7, shininess: 64.0, ..Material::from_color(Vec3::new(0.95, 0.65, 0.12)) });
+    let piece = csg_piece(0.6).rotate_y(-25.0).translate(2.45, 0.6, -0.9).material(plastic(0.2, 0.7, 0.3));
+    let capsule = sphere(0.25)
+        .elongate(Vec3::new(0.6, 0.0, 0.0))
+        .rotate_y(-40.0)
+        .translate(2.0, 0.25, 1.5)
+        .material(plastic(0.75, 0.3, 0.75));
+    let mirror = sphere(0.45).translate(-1.1, 0.45, 1.5).material(Material {
+        color: Vec3::splat(0.9),
+        diffuse: 0.15,
+        specular: 1.0,
+        shininess: 128.0,
+        reflectivity: 0.65,
+        ..Material::DEFAULT
+    });
+    let shape = spheretrace_core::union([ground(), red_ball, blue_box, blob, piece, capsule, mirror]);
+    Scene {
+        shape,
+        camera: look(Vec3::new(0.6, 2.6, 7.2), Vec3::new(0.0, 0.7, 0.0), 40.0),
+        lights: two_lights(0.06),
+        settings: Settings {
+            background: Background::Sky { horizon: Vec3::new(0.78, 0.84, 0.92), zenith: Vec3::new(0.25, 0.45, 0.82) },
+            fog: Some(crate::scene::Fog { color: Vec3::new(0.78, 0.84, 0.92), density: 0.02 }),
+            ..Settings::default()
+        },
+    }
+}
+
+fn spheres() -> Scene {
+    let shape = sphere(1.0).color(0.85, 0.2, 0.15)
+        | cuboid(Vec3::new(0.7, 0.7, 0.7)).translate(2.2, 0.0, 0.0).color(0.2, 0.4, 0.9);
+    Scene {
+        shape,
+        camera: look(Vec3::new(1.1, 1.5, 6.0), Vec3::new(1.1, 0.0, 0.0), 40.0),
+        lights: two_lights(0.05),
+        settings: Settings::default(),
+    }
+}
+
+fn figure1() -> Scene {
+    let shape = sphere(1.0).translate(0.0, 1.5, 0.0).color(0.85, 0.2, 0.15) | ground();
+    Scene {
+        shape,
+        camera: look(Vec3::new(0.0, 2.0, 6.0), Vec3::new(0.0, 1.0, 0.0), 45.0),
+        lights: two_lights(0.05),
+        settings: Settings::default(),
+    }
+}
+
+fn csg() -> Scene {
+    let shape = csg_piece(1.0).rotate_y(30.0).rotate_x(-20.0).color(0.2, 0.7, 0.3);
+    Scene {
+        shape,
+        camera: look(Vec3::new(0.0, 1.5, 5.0), Vec3::ZERO, 40.0),
+        lights: two_lights(0.05),
+        settings: Settings::default(),
+    }
+}

@@ -1,0 +1,425 @@
+//! Shading (§2.2–2.3 of the paper): normals from the field's gradient,
+//! Blinn-Phong lighting from point and directional lights, hard and soft
+//! shadows, ambient occlusion, mirror reflections, fog and the background.
+//! Everything is linear RGB; the sRGB encoding happens when images are
+//! written.
+//!
+//! The per-ray function is [`Shader::primary`]; the image loop that calls it
+//! lives in [`crate::render`].
+//!
+//! # Shadows
+//!
+//! A shadow ray leaves the hit point offset along the normal by
+//! [`shadow_bias`] (so that it does not find the surface it starts on) and
+//! runs toward the light: up to the light for a point light, out of the
+//! scene for a directional one. It is clipped to the shape's bounding box
+//! like a primary ray (padded by the penumbra width for soft shadows).
+//!
+//! The value returned is the *visibility* `v ∈ [0, 1]` of the light, 1 for
+//! fully lit; the paper's `shadow` (1 for fully occluded) is `1 - v`.
+//!
+//! * Hard: `v = 0` if the ray comes within the threshold of a surface.
+//! * Soft, classic: `v = min_t k·h(t)/t` over the march, with `h` the field
+//!   value at distance `t` (Quilez, "penumbra shadows", 2010).
+//! * Soft, improved: the closest approach between two steps is estimated
+//!   from the previous step's distance `ph`: `y = h²/(2·ph)`, `d = sqrt(h² -
+//!   y²)`, `v = min k·d / (t - y)` (Quilez 2013), then smoothstepped.
+//!
+//! `k` comes from the light's `softness`: `k = 1 / softness`, so `softness`
+//! is the tangent of the light's apparent angular radius (the half-angle of
+//! the penumbra cone): `k·h/t < 1` exactly when a blocker at distance `h`
+//! from the ray hides part of a disc of that angular radius. A softness of 0
+//! gives hard shadows whatever the mode; 0.02–0.1 looks like a large soft
+//! light.
+
+use glam::Vec3;
+use spheretrace_core::Material;
+
+use crate::camera::{Footprint, Ray};
+use crate::march::{march, Field, InsideStart, MarchParams, REFINE_TOLERANCE};
+use crate::scene::{AmbientOcclusion, Background, Fog, Light, Settings, ShadowMode};
+
+/// Highest `k` used for soft shadows; larger values are hard shadows.
+const MAX_SHADOW_K: f32 = 1e4;
+
+/// The offset along the normal of rays leaving a surface at distance `t`
+/// from the camera. It must clear the refinement tolerance (the hit lies up
+/// to that far outside the surface) and the shadow threshold, with margin.
+#[inline]
+pub fn shadow_bias(t: f32) -> f32 {
+    (100.0 * REFINE_TOLERANCE * t.max(1.0)).max(1e-3)
+}
+
+/// A light with its parameters checked and turned into what shading uses.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PreparedLight {
+    pub kind: LightKind,
+    /// `color · intensity`.
+    pub radiance: Vec3,
+    /// The soft-shadow factor `k = 1 / softness`; `None` for hard shadows.
+    pub k: Option<f32>,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum LightKind {
+    Point {
+        position: Vec3,
+        falloff: bool,
+    },
+    /// `to_light` is the unit vector toward the light.
+    Directional {
+        to_light: Vec3,
+    },
+}
+
+impl PreparedLight {
+    /// Checks `light` and prepares it; the error says what is wrong.
+    pub fn new(light: &Light) -> Result<PreparedLight, String> {
+        let (kind, color, intensity, softness) = match *light {
+            Light::Point { position, color, intensity, softness, falloff } => {
+                if !position.is_finite() {
+                    return Err(format!("point light position {position} is not finite"));
+                }
+                (LightKind::Point { position, falloff }, color, intensity, softness)
+            }
+            Light::Directional { direction, color, intensity, softness } => {
+                let d = direction
+                    .try_normalize()
+                    .ok_or_else(|| format!("directional light direction {direction} is zero or not finite"))?;
+                (LightKind::Directional { to_light: -d }, color, intensity, softness)
+            }
+        };
+        if !(color.is_finite() && color.min_element() >= 0.0) {
+            return Err(format!("light colour {color} must be finite and non-negative"));
+        }
+        if !(intensity.is_finite() && intensity >= 0.0) {
+            return Err(format!("light intensity {intensity} must be finite and non-negative"));
+        }
+        if !(softness.is_finite() && softness >= 0.0) {
+            return Err(format!("light softness {softness} must be finite and non-negative"));
+        }
+        let k = (softness > 0.0).then(|| (1.0 / softness).min(MAX_SHADOW_K));
+        Ok(PreparedLight { kind, radiance: color * intensity, k })
+    }
+}
+
+/// A shadow ray: from `ray.origin` toward the light, up to `t_max`.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct ShadowRay {
+    pub ray: Ray,
+    pub t_max: f32,
+    pub max_steps: u32,
+    /// A field value below this blocks the ray.
+    pub threshold: f32,
+}
+
+/// The light's visibility along `sray` (1: lit, 0: in shadow) by `mode`,
+/// with soft-shadow factor `k` (`None`: hard).
+pub fn visibility(field: &mut Field<'_>, sray: &ShadowRay, mode: ShadowMode, k: Option<f32>) -> f32 {
+    match (mode, k) {
+        (ShadowMode::None, _) => 1.0,
+        (ShadowMode::Hard, _) | (_, None) => hard_shadow(field, sray),
+        (ShadowMode::SoftClassic, Some(k)) => soft_shadow(field, sray, k, false),
+        (ShadowMode::SoftImproved, Some(k)) => soft_shadow(field, sray, k, true),
+    }
+}
+
+/// The part `[t0, t1]` of the shadow ray inside the box padded by `pad`.
+fn shadow_interval(field: &Field<'_>, sray: &ShadowRay, pad: f32) -> Option<(f32, f32)> {
+    let (b0, b1) = field.bounds().pad(pad).ray_interval(sray.ray.origin, sray.ray.dir)?;
+    let t0 = b0.max(0.0);
+    let t1 = b1.min(sray.t_max);
+    (t0 <= t1).then_some((t0, t1))
+}
+
+/// Hard shadow: 0 if the ray comes within `threshold` of a surface before
+/// `t_max`, else 1. A ray that runs out of steps counts as lit unless it is
+/// creeping along a surface (within a few thresholds).
+pub fn hard_shadow(field: &mut Field<'_>, sray: &ShadowRay) -> f32 {
+    let Some((mut t, t1)) = shadow_interval(field, sray, 0.0) else {
+        return 1.0;
+    };
+    let mut h = f32::INFINITY;
+    for _ in 0..sray.max_steps {
+        h = field.distance(sray.ray.at(t));
+        if h < sray.threshold {
+            return 0.0;
+        }
+        t += h;
+        if t > t1 {
+            return 1.0;
+        }
+    }
+    if h < 4.0 * sray.threshold {
+        0.0
+    } else {
+        1.0
+    }
+}
+
+/// Soft shadow, classic (`improved = false`) or improved form; see the
+/// module docs.
+pub fn soft_shadow(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bool) -> f32 {
+    // Beyond the box padded by t_max/k every point is at least t/k from the
+    // surface, so k·h/t >= 1 there: clipping at that box loses nothing.
+    let pad = (sray.t_max / k).min(1e6);
+    let Some((mut t, t1)) = shadow_interval(field, sray, pad) else {
+        return 1.0;
+    };
+    let mut res = 1.0f32;
+    let mut ph = f32::INFINITY;
+    for _ in 0..sray.max_steps {
+        let h = field.distance(sray.ray.at(t));
+        if h < sray.threshold {
+            return 0.0;
+        }
+        if improved {
+            let y = if ph.is_finite() { h * h / (2.0 * ph) } else { 0.0 };
+            let d = (h * h - y * y).max(0.0).sqrt();
+            let ty = t - y;
+            if ty > 0.0 {
+                res = res.min(k * d / ty);
+            }
+        } else if t > 0.0 {
+            res = res.min(k * h / t);
+        }
+        if res < 1e-3 {
+            return 0.0;
+        }
+        ph = h;
+        t += h;
+        if t > t1 {
+            break;
+        }
+    }
+    let res = res.clamp(0.0, 1.0);
+    if improved {
+        res * res * (3.0 - 2.0 * res)
+    } else {
+        res
+    }
+}
+
+/// Ambient occlusion at surface point `p` with unit normal `n`, sampled at
+/// `ao.samples` points `p + i·step·n`, `i = 1..=samples`. At each one an
+/// open surface would have the field value `i·step`; the shortfall
+/// `i·step - D` is occlusion. With weights halving outward,
+/// `ao = clamp(1 - strength · Σ wᵢ(hᵢ - Dᵢ) / Σ wᵢhᵢ, 0, 1)`: 1 for an open
+/// plane, 0 for a point buried in a crack. (Quilez's formulation, normalised
+/// so that `strength` is scale-free.)
+pub fn ambient_occlusion(field: &mut Field<'_>, p: Vec3, n: Vec3, ao: &AmbientOcclusion) -> f32 {
+    if ao.samples == 0 || ao.strength.is_nan() || ao.strength <= 0.0 || ao.step.is_nan() || ao.step <= 0.0 {
+        return 1.0;
+    }
+    let (mut occ, mut total, mut w) = (0.0f32, 0.0f32, 1.0f32);
+    for i in 1..=ao.samples {
+        let h = ao.step * i as f32;
+        let d = field.distance(p + h * n);
+        occ += w * (h - d).clamp(0.0, h);
+        total += w * h;
+        w *= 0.5;
+    }
+    (1.0 - ao.strength * occ / total).clamp(0.0, 1.0)
+}
+
+/// The colour of a ray with unit direction `dir` that hits nothing.
+pub fn background(bg: &Background, dir: Vec3) -> Vec3 {
+    match *bg {
+        Background::Solid(c) => c,
+        Background::Sky { horizon, zenith } => horizon.lerp(zenith, dir.y.clamp(0.0, 1.0)),
+    }
+}
+
+/// Exponential distance fog: `mix(color, fog, 1 - exp(-density·t))`.
+pub fn apply_fog(color: Vec3, fog: &Fog, t: f32) -> Vec3 {
+    let f = 1.0 - (-fog.density * t).exp();
+    color.lerp(fog.color, f.clamp(0.0, 1.0))
+}
+
+/// Blinn-Phong for one light: `(diffuse·(n·l)·albedo + specular·(n·h)^s) ·
+/// radiance`, where `h = normalize(l + v)` and `v` points back to the eye.
+/// Zero when the light is behind the surface.
+pub fn blinn_phong(m: &Material, n: Vec3, to_light: Vec3, to_eye: Vec3, radiance: Vec3) -> Vec3 {
+    let ndl = n.dot(to_light);
+    if ndl <= 0.0 {
+        return Vec3::ZERO;
+    }
+    let h = (to_light + to_eye).normalize_or_zero();
+    let spec = if m.specular > 0.0 { m.specular * n.dot(h).max(0.0).powf(m.shininess.max(0.0)) } else { 0.0 };
+    (m.diffuse * ndl * m.color + Vec3::splat(spec)) * radiance
+}
+
+/// Everything the frame records about one primary ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct PixelSample {
+    /// Linear RGB.
+    pub color: Vec3,
+    /// t along the unit ray; +inf for a miss.
+    pub depth: f32,
+    /// Unit normal; zero for a miss.
+    pub normal: Vec3,
+    pub steps: u32,
+    /// Hit point; +inf for a miss.
+    pub position: Vec3,
+    /// Albedo; zero for a miss.
+    pub albedo: Vec3,
+}
+
+/// A surface point found by a march.
+#[derive(Clone, Copy, Debug)]
+struct Surface {
+    t: f32,
+    position: Vec3,
+    normal: Vec3,
+    material: Material,
+}
+
+/// The per-ray shading function: marches, shades and recurses for
+/// reflections. One per thread (it owns the [`Field`] and its counter);
+/// the scene and prepared lights are shared.
+pub struct Shader<'a> {
+    field: Field<'a>,
+    settings: &'a Settings,
+    lights: &'a [PreparedLight],
+    footprint: Footprint,
+}
+
+impl<'a> Shader<'a> {
+    /// A shader for `field` with the scene's `settings` and prepared
+    /// `lights`; `footprint` is the primary rays' pixel footprint.
+    pub fn new(field: Field<'a>, settings: &'a Settings, lights: &'a [PreparedLight], footprint: Footprint) -> Self {
+        Shader { field, settings, lights, footprint }
+    }
+
+    /// Field evaluations so far.
+    pub fn evaluations(&self) -> u64 {
+        self.field.evaluations()
+    }
+
+    fn params(&self, footprint: Footprint, t_min: f32) -> MarchParams {
+        MarchParams {
+            max_steps: self.settings.max_steps,
+            max_distance: self.settings.max_distance,
+            epsilon: self.settings.epsilon,
+            footprint,
+            t_min,
+            inside: InsideStart::MarchOut,
+        }
+    }
+
+    /// Traces and shades a primary ray, with its AOVs.
+    pub fn primary(&mut self, ray: &Ray) -> PixelSample {
+        self.trace(ray, true)
+    }
+
+    /// Traces a primary ray for its AOVs only (no lighting; colour zero).
+    pub fn probe(&mut self, ray: &Ray) -> PixelSample {
+        self.trace(ray, false)
+    }
+
+    fn trace(&mut self, ray: &Ray, shade: bool) -> PixelSample {
+        let (m, surface) = self.intersect(ray, self.footprint);
+        let Some(s) = surface else {
+            let color = if shade { background(&self.settings.background, ray.dir) } else { Vec3::ZERO };
+            return PixelSample {
+                color,
+                depth: f32::INFINITY,
+                normal: Vec3::ZERO,
+                steps: m.steps,
+                position: Vec3::INFINITY,
+                albedo: Vec3::ZERO,
+            };
+        };
+        let color = if shade { self.shade(ray, &s, self.footprint, self.settings.max_bounces) } else { Vec3::ZERO };
+        PixelSample {
+            color,
+            depth: s.t,
+            normal: s.normal,
+            steps: m.steps,
+            position: s.position,
+            albedo: s.material.color,
+        }
+    }
+
+    /// Marches `ray` and, on a hit, gathers the surface point, normal and
+    /// material.
+    fn intersect(&mut self, ray: &Ray, footprint: Footprint) -> (crate::march::March, Option<Surface>) {
+        let params = self.params(footprint, 0.0);
+        let m = march(&mut self.field, ray, &params);
+        if !m.is_hit() {
+            return (m, None);
+        }
+        let position = ray.at(m.t);
+        let material = self.field.sample(position).material.unwrap_or_default();
+        let mut normal = self.field.normal(position, self.settings.normal);
+        if normal == Vec3::ZERO {
+            // A vanishing gradient (a medial point): face the viewer.
+            normal = -ray.dir;
+        }
+        (m, Some(Surface { t: m.t, position, normal, material }))
+    }
+
+    /// The colour leaving surface `s` toward the origin of `ray`.
+    fn shade(&mut self, ray: &Ray, s: &Surface, footprint: Footprint, bounces: u32) -> Vec3 {
+        let settings = self.settings;
+        let m = &s.material;
+        let (p, n) = (s.position, s.normal);
+        let to_eye = -ray.dir;
+        let bias = shadow_bias(s.t);
+        let origin = p + bias * n;
+
+        let ao = match &settings.ao {
+            Some(ao) => ambient_occlusion(&mut self.field, p, n, ao),
+            None => 1.0,
+        };
+        let mut color = settings.ambient * m.ambient * m.color * ao;
+
+        for light in self.lights {
+            let (to_light, t_max, radiance) = match light.kind {
+                LightKind::Point { position, falloff } => {
+                    let v = position - origin;
+                    let dist = v.length();
+                    if dist == 0.0 {
+                        continue;
+                    }
+                    let r = if falloff { light.radiance / (dist * dist) } else { light.radiance };
+                    (v / dist, dist, r)
+                }
+                LightKind::Directional { to_light } => (to_light, f32::INFINITY, light.radiance),
+            };
+            let direct = blinn_phong(m, n, to_light, to_eye, radiance);
+            if direct == Vec3::ZERO {
+                continue;
+            }
+            let sray = ShadowRay {
+                ray: Ray { origin, dir: to_light },
+                t_max: t_max.min(settings.max_distance),
+                max_steps: settings.shadow_steps,
+                threshold: 0.5 * bias,
+            };
+            let v = visibility(&mut self.field, &sray, settings.shadows, light.k);
+            color += v * direct;
+        }
+
+        if m.reflectivity > 0.0 && bounces > 0 {
+            let r = m.reflectivity.min(1.0);
+            let dir = (ray.dir - 2.0 * ray.dir.dot(n) * n).normalize_or_zero();
+            let fp = footprint.continued(s.t);
+            // The bounced ray's ε starts as wide as the pixel footprint here:
+            // start it clear of that, or it would hit its own surface.
+            let eps = self.params(fp, 0.0).epsilon_at(0.0);
+            let bounced = Ray { origin: p + bias.max(2.0 * eps) * n, dir };
+            let (_, hit) = self.intersect(&bounced, fp);
+            let reflected = match hit {
+                Some(h) => self.shade(&bounced, &h, fp, bounces - 1),
+                None => background(&settings.background, dir),
+            };
+            color = color * (1.0 - r) + reflected * r;
+        }
+
+        if let Some(fog) = &settings.fog {
+            color = apply_fog(color, fog, s.t);
+        }
+        color.max(Vec3::ZERO)
+    }
+}
