@@ -1,1 +1,135 @@
-fn main() {}
+//! The `spheretrace` command: a thin binary over spheretrace-render.
+//!
+//! The command line is parsed by clap into [`lowargs::LowArgs`], then
+//! validated into [`hiargs::HiArgs`] (scene loaded, options within limits,
+//! output paths writable) before anything is rendered. Every failure is
+//! reported as one line, `spheretrace: error: ` followed by the whole
+//! error chain, with a non-zero exit code: 2 for a bad command line, 1 for
+//! a failure while running.
+
+mod bench_cmd;
+mod hiargs;
+mod lowargs;
+mod progress;
+mod render_cmd;
+mod report;
+mod scene_arg;
+
+use std::io::{self, Write};
+use std::process::ExitCode;
+
+use clap::Parser;
+
+use crate::hiargs::HiArgs;
+use crate::lowargs::LowArgs;
+
+fn main() -> ExitCode {
+    install_panic_hook();
+    let low = match LowArgs::try_parse() {
+        Ok(low) => low,
+        Err(err) => return clap_error(err),
+    };
+    let hi = match HiArgs::from_low(low) {
+        Ok(hi) => hi,
+        Err(err) => {
+            print_error(&err);
+            return ExitCode::from(2);
+        }
+    };
+    match run(hi) {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(err) if is_broken_pipe(&err) => ExitCode::SUCCESS,
+        Err(err) => {
+            print_error(&err);
+            ExitCode::FAILURE
+        }
+    }
+}
+
+fn run(hi: HiArgs) -> anyhow::Result<()> {
+    match hi {
+        HiArgs::Render(job) => render_cmd::run(&job),
+        HiArgs::Scenes => {
+            let mut out = io::stdout().lock();
+            for name in scene_arg::builtin_names() {
+                writeln!(out, "{name}")?;
+            }
+            Ok(out.flush()?)
+        }
+        HiArgs::Bench(job) => {
+            let mut out = io::stdout().lock();
+            bench_cmd::run(&job, &mut out)?;
+            Ok(out.flush()?)
+        }
+    }
+}
+
+/// `spheretrace: error: a: b: c` on one line.
+fn print_error(err: &anyhow::Error) {
+    eprintln!("spheretrace: error: {}", one_line(&format!("{err:#}")));
+}
+
+/// Joins the lines of a message, so that every error is one line.
+fn one_line(msg: &str) -> String {
+    join_lines(msg.lines())
+}
+
+/// Joins trimmed, non-empty lines with "; ", or with a space after a line
+/// that ends in ':' (a list follows).
+fn join_lines<'a>(lines: impl Iterator<Item = &'a str>) -> String {
+    let mut out = String::new();
+    for line in lines.map(str::trim).filter(|l| !l.is_empty()) {
+        if !out.is_empty() {
+            out.push_str(if out.ends_with(':') { " " } else { "; " });
+        }
+        out.push_str(line);
+    }
+    out
+}
+
+/// Help and version go to stdout with success; real parse errors become
+/// one line (clap's message and its tip, without the usage block).
+fn clap_error(err: clap::Error) -> ExitCode {
+    use clap::error::ErrorKind;
+    match err.kind() {
+        ErrorKind::DisplayHelp | ErrorKind::DisplayVersion => {
+            // Printing can only fail on a closed stdout; nothing to report then.
+            let _ = err.print();
+            ExitCode::SUCCESS
+        }
+        ErrorKind::DisplayHelpOnMissingArgumentOrSubcommand => {
+            let _ = err.print();
+            ExitCode::from(2)
+        }
+        _ => {
+            let text = err.render().to_string();
+            let msg = join_lines(
+                text.lines()
+                    .map(str::trim)
+                    .filter(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
+                    .map(|l| l.strip_prefix("error: ").unwrap_or(l)),
+            );
+            eprintln!("spheretrace: error: {msg} (see 'spheretrace --help')");
+            ExitCode::from(2)
+        }
+    }
+}
+
+fn is_broken_pipe(err: &anyhow::Error) -> bool {
+    err.chain().any(|e| e.downcast_ref::<io::Error>().is_some_and(|e| e.kind() == io::ErrorKind::BrokenPipe))
+}
+
+/// A panic is a bug, but it still gets the one-line error format rather
+/// than a backtrace dump.
+fn install_panic_hook() {
+    std::panic::set_hook(Box::new(|info| {
+        let msg = info
+            .payload()
+            .downcast_ref::<&str>()
+            .map(|s| s.to_string())
+            .or_else(|| info.payload().downcast_ref::<String>().cloned())
+            .unwrap_or_else(|| "unknown cause".to_string());
+        let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
+        eprintln!("spheretrace: error: internal error (a bug): {}{at}", one_line(&msg));
+    }));
+}

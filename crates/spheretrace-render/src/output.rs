@@ -21,16 +21,19 @@
 //! g, b), so that every EXR viewer displays them.
 //!
 //! **PNG** visualisations of the AOVs (for looking at, not for data):
-//! - depth: grey `1 − 0.85·(t − near)/(far − near)` in display space, near
-//!   = nearest hit (white), far = farthest hit (dark grey, 38/255); misses
-//!   black.
+//! - depth: grey by inverse depth (disparity), `0.15 + 0.85·(1/t − 1/far)
+//!   / (1/near − 1/far)` in display space, where near is the nearest hit
+//!   (white) and far the farthest (dark grey, 38/255); misses black. The
+//!   inverse keeps contrast on near objects in front of a far ground.
 //! - normal: `0.5 + 0.5·n` per channel, stored directly (not sRGB-encoded,
 //!   as normal maps are); misses (n = 0) black.
 //! - steps: the viridis colour map (dark purple → teal → yellow) of
 //!   `steps / max_steps`, where `max_steps` is the largest step count in the
 //!   frame; piecewise linear through nine viridis samples.
-//! - position: each axis scaled to 0..1 over the bounding box of the hit
-//!   positions, stored directly; misses black.
+//! - position: each axis scaled to 0..1 between the 1st and 99th
+//!   percentiles of the hit positions on that axis (so that a far ground
+//!   plane does not flatten everything else), clamped, stored directly;
+//!   misses black.
 //! - material: the albedo, sRGB-encoded; misses black.
 //!
 //! Every file is written **atomically**: into a temporary file in the
@@ -213,11 +216,13 @@ pub fn visualize_aov(frame: &Frame, aov: Aov) -> Vec<u8> {
     let mut out = Vec::with_capacity(frame.color.len() * 3);
     match aov {
         Aov::Depth => {
+            // Depth 0 (a ray starting on a surface) would make 1/t infinite.
+            let inv = |t: f32| 1.0 / t.max(1e-6);
             let (near, far) = finite_range(frame.depth.iter().copied());
             for &t in &frame.depth {
                 let g = if t.is_finite() {
-                    let s = if far > near { (t - near) / (far - near) } else { 0.0 };
-                    unit_to_u8(1.0 - 0.85 * s)
+                    let s = if far > near { (inv(t) - inv(far)) / (inv(near) - inv(far)) } else { 1.0 };
+                    unit_to_u8(0.15 + 0.85 * s)
                 } else {
                     0
                 };
@@ -242,7 +247,8 @@ pub fn visualize_aov(frame: &Frame, aov: Aov) -> Vec<u8> {
         }
         Aov::Position => {
             let ranges: [(f32, f32); 3] = std::array::from_fn(|axis| {
-                finite_range(frame.position.iter().filter(|p| p.is_finite()).map(|p| p[axis]))
+                let mut v: Vec<f32> = frame.position.iter().filter(|p| p.is_finite()).map(|p| p[axis]).collect();
+                (percentile(&mut v, 0.01), percentile(&mut v, 0.99))
             });
             for p in &frame.position {
                 if !p.is_finite() {
@@ -262,6 +268,16 @@ pub fn visualize_aov(frame: &Frame, aov: Aov) -> Vec<u8> {
         }
     }
     out
+}
+
+/// The `p`-quantile (0..=1, nearest rank) of `values`, which it reorders;
+/// 0 for no values.
+fn percentile(values: &mut [f32], p: f32) -> f32 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    let k = ((values.len() - 1) as f32 * p).round() as usize;
+    *values.select_nth_unstable_by(k, f32::total_cmp).1
 }
 
 /// The smallest and largest finite value (`(inf, -inf)` if none).

@@ -1,0 +1,209 @@
+//! The validated command line: everything a command needs, checked before
+//! any (possibly long) render starts. A [`HiArgs`] holds a loaded scene,
+//! render options within limits, and output paths whose format is
+//! supported and whose directory accepts files.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::{bail, Context, Result};
+use spheretrace_render::output::{self, ImageFormat};
+use spheretrace_render::{Aov, RenderOptions, Scene};
+
+use crate::lowargs::{BenchArgs, Command, ImageArgs, LowArgs, RenderArgs};
+use crate::scene_arg::load_scene;
+
+/// The largest image width or height.
+pub const MAX_SIDE: u32 = 16384;
+/// The largest number of pixels (64 Mpixel, e.g. 8192×8192): a frame keeps
+/// about 56 bytes a pixel (colour and AOVs), so this is about 3.8 GB.
+pub const MAX_PIXELS: u64 = 64 * 1024 * 1024;
+/// The largest `--spp` (N×N samples a pixel).
+pub const MAX_SPP: u32 = 16;
+/// The largest `bench --repeat`.
+pub const MAX_REPEAT: u32 = 1000;
+
+/// The scene name used when `render` gets no SCENE.
+pub const DEFAULT_SCENE: &str = "default";
+
+/// A command ready to run.
+pub enum HiArgs {
+    Render(RenderJob),
+    Scenes,
+    Bench(BenchJob),
+}
+
+/// `spheretrace render`.
+pub struct RenderJob {
+    /// The SCENE argument, for messages.
+    pub scene_name: String,
+    pub scene: Scene,
+    pub options: RenderOptions,
+    /// The beauty image.
+    pub output: PathBuf,
+    pub aovs: Vec<AovOutput>,
+    pub quiet: bool,
+}
+
+/// One `--aov NAME=FILE`.
+#[derive(Clone, Debug, PartialEq)]
+pub struct AovOutput {
+    pub aov: Aov,
+    pub path: PathBuf,
+}
+
+/// `spheretrace bench`.
+pub struct BenchJob {
+    pub scene_name: String,
+    pub scene: Scene,
+    pub options: RenderOptions,
+    pub repeat: u32,
+}
+
+impl HiArgs {
+    /// Validates the parsed command line. Cheap checks (numbers, names,
+    /// extensions) come before loading the scene, and the output
+    /// directories are probed last.
+    pub fn from_low(low: LowArgs) -> Result<HiArgs> {
+        match low.command {
+            Command::Render(args) => Ok(HiArgs::Render(RenderJob::from_args(args)?)),
+            Command::Scenes => Ok(HiArgs::Scenes),
+            Command::Bench(args) => Ok(HiArgs::Bench(BenchJob::from_args(args)?)),
+        }
+    }
+}
+
+impl RenderJob {
+    fn from_args(args: RenderArgs) -> Result<RenderJob> {
+        let options = render_options(&args.image)?;
+        ImageFormat::from_path(&args.output).context("invalid --output")?;
+        let aovs = args.aovs.iter().map(|spec| parse_aov_spec(spec)).collect::<Result<Vec<_>>>()?;
+        let mut paths: Vec<&Path> = vec![&args.output];
+        for a in &aovs {
+            if let Some(p) = paths.iter().find(|p| same_path(p, &a.path)) {
+                bail!("{} is given as more than one output file", p.display());
+            }
+            paths.push(&a.path);
+        }
+        let scene_name = args.scene.unwrap_or_else(|| DEFAULT_SCENE.to_string());
+        let scene = load_scene(&scene_name)?;
+        for p in &paths {
+            output::check_writable(p)?;
+        }
+        Ok(RenderJob { scene_name, scene, options, output: args.output, aovs, quiet: args.quiet })
+    }
+}
+
+impl BenchJob {
+    fn from_args(args: BenchArgs) -> Result<BenchJob> {
+        let options = render_options(&ImageArgs {
+            width: args.width,
+            height: args.height,
+            spp: args.spp,
+            threads: args.threads,
+            adaptive: args.adaptive,
+        })?;
+        if !(1..=MAX_REPEAT).contains(&args.repeat) {
+            bail!("invalid --repeat {}: must be in 1..={MAX_REPEAT}", args.repeat);
+        }
+        let scene = load_scene(&args.scene)?;
+        Ok(BenchJob { scene_name: args.scene, scene, options, repeat: args.repeat })
+    }
+}
+
+/// Checks the image size, sampling and thread count.
+pub fn render_options(args: &ImageArgs) -> Result<RenderOptions> {
+    let (w, h) = (args.width, args.height);
+    for (name, v) in [("--width", w), ("--height", h)] {
+        if !(1..=MAX_SIDE).contains(&v) {
+            bail!("invalid {name} {v}: must be in 1..={MAX_SIDE}");
+        }
+    }
+    let pixels = w as u64 * h as u64;
+    if pixels > MAX_PIXELS {
+        bail!(
+            "image {w}x{h} is too large: {pixels} pixels, at most {MAX_PIXELS} ({} Mpixel) allowed",
+            MAX_PIXELS >> 20
+        );
+    }
+    if !(1..=MAX_SPP).contains(&args.spp) {
+        bail!("invalid --spp {}: must be in 1..={MAX_SPP} (N means NxN samples a pixel)", args.spp);
+    }
+    if args.threads == Some(0) {
+        bail!("invalid --threads 0: must be at least 1");
+    }
+    Ok(RenderOptions { width: w, height: h, spp: args.spp, threads: args.threads, adaptive: args.adaptive })
+}
+
+/// Parses `NAME=FILE`, checking the AOV name and the file's extension.
+pub fn parse_aov_spec(spec: &str) -> Result<AovOutput> {
+    let valid = || Aov::ALL.map(Aov::name).join(", ");
+    let Some((name, file)) = spec.split_once('=') else {
+        bail!("invalid --aov '{spec}': expected NAME=FILE, e.g. depth=depth.npy (NAME is one of: {})", valid());
+    };
+    let Some(aov) = Aov::from_name(name.trim()) else {
+        bail!("invalid --aov '{spec}': unknown AOV '{name}' (valid: {})", valid());
+    };
+    if file.is_empty() {
+        bail!("invalid --aov '{spec}': no file name after '='");
+    }
+    let path = PathBuf::from(file);
+    ImageFormat::from_path(&path).with_context(|| format!("invalid --aov '{spec}'"))?;
+    Ok(AovOutput { aov, path })
+}
+
+/// Whether two output paths name the same file (as far as can be told
+/// before either exists: same directory and same name).
+fn same_path(a: &Path, b: &Path) -> bool {
+    let canon = |p: &Path| {
+        let dir = p.parent().filter(|d| !d.as_os_str().is_empty()).unwrap_or(Path::new("."));
+        (dir.canonicalize().unwrap_or_else(|_| dir.to_path_buf()), p.file_name().map(|n| n.to_owned()))
+    };
+    a == b || canon(a) == canon(b)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn image(width: u32, height: u32, spp: u32, threads: Option<usize>) -> ImageArgs {
+        ImageArgs { width, height, spp, threads, adaptive: false }
+    }
+
+    #[test]
+    fn size_limits() {
+        assert!(render_options(&image(1, 1, 1, None)).is_ok());
+        assert!(render_options(&image(MAX_SIDE, 4096, 1, None)).is_ok());
+        assert!(render_options(&image(0, 10, 1, None)).is_err());
+        assert!(render_options(&image(10, 0, 1, None)).is_err());
+        assert!(render_options(&image(MAX_SIDE + 1, 10, 1, None)).is_err());
+        let err = render_options(&image(MAX_SIDE, MAX_SIDE, 1, None)).unwrap_err().to_string();
+        assert!(err.contains("too large"), "{err}");
+    }
+
+    #[test]
+    fn spp_and_threads() {
+        assert!(render_options(&image(8, 8, 16, Some(1))).is_ok());
+        assert!(render_options(&image(8, 8, 0, None)).is_err());
+        assert!(render_options(&image(8, 8, 17, None)).is_err());
+        assert!(render_options(&image(8, 8, 1, Some(0))).is_err());
+    }
+
+    #[test]
+    fn aov_specs() {
+        assert_eq!(parse_aov_spec("depth=d.npy").unwrap(), AovOutput { aov: Aov::Depth, path: "d.npy".into() });
+        assert_eq!(parse_aov_spec("steps=a=b.exr").unwrap().path, PathBuf::from("a=b.exr"));
+        let err = parse_aov_spec("depth").unwrap_err().to_string();
+        assert!(err.contains("NAME=FILE") && err.contains("normal"), "{err}");
+        let err = parse_aov_spec("albedo=a.npy").unwrap_err().to_string();
+        assert!(err.contains("unknown AOV 'albedo'") && err.contains("depth, normal, steps, position, material"));
+        assert!(parse_aov_spec("depth=").is_err());
+        let err = format!("{:#}", parse_aov_spec("depth=d.jpg").unwrap_err());
+        assert!(err.contains("'.jpg'"), "{err}");
+    }
+
+    #[test]
+    fn same_output_paths() {
+        assert!(same_path(Path::new("a.png"), Path::new("./a.png")));
+        assert!(!same_path(Path::new("a.png"), Path::new("b.png")));
+    }
+}

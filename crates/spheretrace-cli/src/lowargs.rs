@@ -1,0 +1,150 @@
+//! The command line as clap parses it: plain values, nothing checked
+//! beyond their types. [`crate::hiargs`] validates them into what the
+//! commands run on.
+
+use std::path::PathBuf;
+
+use clap::{Args, Parser, Subcommand};
+
+#[derive(Debug, Parser)]
+#[command(
+    name = "spheretrace",
+    version,
+    about = "Render signed distance fields by sphere tracing",
+    long_about = "Render signed distance fields by sphere tracing.\n\n\
+        Renders a scene to an image, optionally with arbitrary output variables \
+        (depth, normals, step counts, positions, albedo) as data files, and \
+        benchmarks the renderer.",
+    after_help = "Examples:\n  \
+        spheretrace render -o out.png\n  \
+        spheretrace render default -o out.png --width 640 --height 480 --spp 2 --aov depth=depth.npy\n  \
+        spheretrace scenes\n  \
+        spheretrace bench --repeat 5",
+    propagate_version = true
+)]
+pub struct LowArgs {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Debug, Subcommand)]
+pub enum Command {
+    /// Render a scene to an image file (and AOV files).
+    #[command(
+        long_about = "Render a scene to an image file, and optionally AOVs (arbitrary output \
+            variables) to files of their own.\n\n\
+            Every option is checked before rendering starts. Files are written only once the \
+            render has finished, each atomically (to a temporary file in the same directory, \
+            then renamed), so an interrupted or failed run never leaves a partial file and \
+            never damages an existing one.",
+        after_long_help = "Output formats (chosen by the file extension):\n  \
+            .png  beauty: 8-bit sRGB; AOV: a visualisation (depth: grey, near = white, far = \
+            dark, miss = black; normal: 0.5+0.5n; steps: viridis heat map scaled to the \
+            largest step count; position: scaled to the bounding box of the hits; material: \
+            sRGB albedo)\n  \
+            .npy  float32 '<f4', C order: H x W (depth, steps) or H x W x 3 (beauty in linear \
+            RGB, normal, position, material)\n  \
+            .exr  float32 channels: Z (depth), Y (steps), R G B (beauty in linear RGB, and \
+            x y z of normal and position, or the albedo)\n\n\
+            Misses: depth and position are +inf, normal and material are 0.\n\n\
+            Examples:\n  \
+            spheretrace render -o out.png\n  \
+            spheretrace render default -o out.png --width 640 --height 360 --spp 3\n  \
+            spheretrace render -o out.png --aov depth=depth.npy --aov normal=normal.png --aov steps=steps.exr"
+    )]
+    Render(RenderArgs),
+    /// List the built-in scenes, one name a line.
+    Scenes,
+    /// Time repeated renders of a scene (no file is written).
+    #[command(long_about = "Render a scene several times and print the median time, primary rays \
+        per second, mean sphere-tracing steps per primary ray and distance-field evaluations \
+        per second. No file is written.")]
+    Bench(BenchArgs),
+}
+
+#[derive(Debug, Args)]
+pub struct RenderArgs {
+    /// The scene: a built-in scene name (see `spheretrace scenes`) [default: default].
+    ///
+    /// A built-in name wins over a file of the same name. Scene files
+    /// (.rhai) are not supported yet.
+    #[arg(value_name = "SCENE")]
+    pub scene: Option<String>,
+
+    /// The beauty image: FILE.png (8-bit sRGB), FILE.exr or FILE.npy (linear float32 RGB).
+    #[arg(short = 'o', long = "output", value_name = "FILE")]
+    pub output: PathBuf,
+
+    #[command(flatten)]
+    pub image: ImageArgs,
+
+    /// Also write an AOV: depth, normal, steps, position or material, to FILE (.npy, .exr or .png).
+    ///
+    /// Repeat the option for several AOVs. The format follows the
+    /// extension; see the list of formats below.
+    #[arg(long = "aov", value_name = "NAME=FILE")]
+    pub aovs: Vec<String>,
+
+    /// Print no progress bar and no summary.
+    #[arg(short, long)]
+    pub quiet: bool,
+}
+
+#[derive(Debug, Args)]
+pub struct BenchArgs {
+    /// The scene to render: a built-in scene name.
+    #[arg(long, value_name = "SCENE", default_value = "default")]
+    pub scene: String,
+
+    /// Image width in pixels.
+    #[arg(long, value_name = "W", default_value_t = 1920)]
+    pub width: u32,
+
+    /// Image height in pixels.
+    #[arg(long, value_name = "H", default_value_t = 1080)]
+    pub height: u32,
+
+    /// Supersampling: N x N stratified samples per pixel (1..=16).
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub spp: u32,
+
+    /// Worker threads [default: all cores].
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+
+    /// Supersample only edge pixels (with --spp > 1).
+    #[arg(long)]
+    pub adaptive: bool,
+
+    /// Number of timed renders; the median is reported.
+    #[arg(long, value_name = "K", default_value_t = 3)]
+    pub repeat: u32,
+}
+
+/// Image size and sampling options of `render`.
+#[derive(Debug, Args)]
+pub struct ImageArgs {
+    /// Image width in pixels (1..=16384).
+    #[arg(long, value_name = "W", default_value_t = 1280)]
+    pub width: u32,
+
+    /// Image height in pixels (1..=16384).
+    #[arg(long, value_name = "H", default_value_t = 720)]
+    pub height: u32,
+
+    /// Supersampling: N x N stratified samples per pixel (1..=16), so --spp 3 traces 9 rays a pixel.
+    ///
+    /// Each pixel is split into an N x N grid and one ray goes through the
+    /// centre of each cell; the colour is their average. AOVs always come
+    /// from the ray through the pixel centre.
+    #[arg(long, value_name = "N", default_value_t = 1)]
+    pub spp: u32,
+
+    /// Worker threads [default: all cores]. The image does not depend on it.
+    #[arg(long, value_name = "N")]
+    pub threads: Option<usize>,
+
+    /// Supersample only pixels on edges (depth, normal or material discontinuities) when --spp > 1.
+    #[arg(long)]
+    pub adaptive: bool,
+}
