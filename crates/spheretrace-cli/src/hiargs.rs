@@ -19,6 +19,9 @@ pub const MAX_SIDE: u32 = 16384;
 pub const MAX_PIXELS: u64 = 64 * 1024 * 1024;
 /// The largest `--spp` (N×N samples a pixel).
 pub const MAX_SPP: u32 = 16;
+/// The largest `--threads`: far beyond any core count, but a typo such as
+/// 10000 would otherwise start that many OS threads.
+pub const MAX_THREADS: usize = 1024;
 /// The largest `bench --repeat`.
 pub const MAX_REPEAT: u32 = 1000;
 
@@ -128,8 +131,8 @@ pub fn render_options(args: &ImageArgs) -> Result<RenderOptions> {
     if !(1..=MAX_SPP).contains(&args.spp) {
         bail!("invalid --spp {}: must be in 1..={MAX_SPP} (N means NxN samples a pixel)", args.spp);
     }
-    if args.threads == Some(0) {
-        bail!("invalid --threads 0: must be at least 1");
+    if let Some(n) = args.threads.filter(|n| !(1..=MAX_THREADS).contains(n)) {
+        bail!("invalid --threads {n}: must be in 1..={MAX_THREADS}");
     }
     Ok(RenderOptions { width: w, height: h, spp: args.spp, threads: args.threads, adaptive: args.adaptive })
 }
@@ -186,6 +189,8 @@ mod tests {
         assert!(render_options(&image(8, 8, 0, None)).is_err());
         assert!(render_options(&image(8, 8, 17, None)).is_err());
         assert!(render_options(&image(8, 8, 1, Some(0))).is_err());
+        assert!(render_options(&image(8, 8, 1, Some(MAX_THREADS))).is_ok());
+        assert!(render_options(&image(8, 8, 1, Some(MAX_THREADS + 1))).is_err());
     }
 
     #[test]

@@ -108,7 +108,7 @@ pub struct BenchArgs {
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub spp: u32,
 
-    /// Worker threads [default: all cores].
+    /// Worker threads (1..=1024) [default: all cores].
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
 
@@ -140,7 +140,7 @@ pub struct ImageArgs {
     #[arg(long, value_name = "N", default_value_t = 1)]
     pub spp: u32,
 
-    /// Worker threads [default: all cores]. The image does not depend on it.
+    /// Worker threads (1..=1024) [default: all cores]. The image does not depend on it.
     #[arg(long, value_name = "N")]
     pub threads: Option<usize>,
 

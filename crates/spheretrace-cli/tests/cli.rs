@@ -192,6 +192,7 @@ fn bad_arguments_fail_cleanly_and_write_nothing() {
         ("spp 0", &["render", "-o", "out.png", "--spp", "0"]),
         ("spp 17", &["render", "-o", "out.png", "--spp", "17"]),
         ("threads 0", &["render", "-o", "out.png", "--threads", "0"]),
+        ("threads 5000", &["render", "-o", "out.png", "--threads", "5000"]),
         ("unknown aov", &["render", "-o", "out.png", "--aov", "albedo=a.npy"]),
         ("aov without =", &["render", "-o", "out.png", "--aov", "depth"]),
         ("aov without file", &["render", "-o", "out.png", "--aov", "depth="]),
@@ -340,4 +341,39 @@ fn default_scene_has_surfaces_and_sky() {
     reader.next_frame(&mut rgb).unwrap();
     let mean = rgb.iter().map(|&v| v as f64).sum::<f64>() / rgb.len() as f64;
     assert!(mean > 20.0, "mean sRGB value {mean}: the image should not be black");
+}
+
+/// Killing the process mid-render (as Ctrl-C would) leaves no file at all:
+/// files are written only after the render, each atomically.
+#[test]
+fn killed_render_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(dir.path().join("out.png"), b"precious").unwrap();
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spheretrace"))
+        .args([
+            "render",
+            "-o",
+            "out.png",
+            "--aov",
+            "depth=depth.npy",
+            "--width",
+            "1280",
+            "--height",
+            "720",
+            "--spp",
+            "4",
+        ])
+        .current_dir(dir.path())
+        .stderr(std::process::Stdio::null())
+        .spawn()
+        .unwrap();
+    std::thread::sleep(std::time::Duration::from_millis(300));
+    if child.try_wait().unwrap().is_some() {
+        eprintln!("the render finished before it could be killed; nothing to check");
+        return;
+    }
+    child.kill().unwrap();
+    child.wait().unwrap();
+    assert_eq!(fs::read(dir.path().join("out.png")).unwrap(), b"precious");
+    assert_eq!(files_in(dir.path()), ["out.png"]);
 }
