@@ -114,7 +114,7 @@ pub enum Pattern {
 /// Directions (unit), frequency multipliers and phases of [`Pattern::Waves`].
 const WAVES: [([f32; 3], f32, f32); 8] = [
     ([0.577_350_3, 0.577_350_3, 0.577_350_3], 1.00, 0.0),
-    ([-0.707_106_8, 0.0, 0.707_106_8], 1.31, 1.3),
+    ([-std::f32::consts::FRAC_1_SQRT_2, 0.0, std::f32::consts::FRAC_1_SQRT_2], 1.31, 1.3),
     ([0.267_261_2, -0.534_522_5, 0.801_783_7], 1.73, 2.1),
     ([0.0, 0.894_427_2, -0.447_213_6], 2.11, 0.7),
     ([0.872_871_6, 0.218_217_9, -0.436_435_8], 2.57, 4.0),
@@ -356,12 +356,12 @@ pub(crate) fn repeat_min(
         }
     }
     // Copies beyond the lists: at least as far as the first one left out.
-    for i in 0..3 {
-        if beyond[i].is_finite() {
-            let mut d2 = fixed2 + beyond[i] * beyond[i];
-            for j in 0..3 {
+    for (i, far) in beyond.iter().enumerate() {
+        if far.is_finite() {
+            let mut d2 = fixed2 + far * far;
+            for (j, list) in lists.iter().enumerate() {
                 if j != i {
-                    d2 += lists[j][0].1 * lists[j][0].1;
+                    d2 += list[0].1 * list[0].1;
                 }
             }
             best = best.min(l * d2.sqrt());

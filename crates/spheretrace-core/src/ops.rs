@@ -92,7 +92,8 @@ impl Shape {
     }
 
     fn blend(&self, op: BoolOp, other: &Shape, k: f32, chamfer: bool) -> Shape {
-        if !(k > 0.0) {
+        // NaN and non-positive radii give the sharp operation.
+        if k.is_nan() || k <= 0.0 {
             return match op {
                 BoolOp::Union => self.union(other),
                 BoolOp::Intersection => self.intersection(other),
