@@ -1010,7 +1010,7 @@ impl Ellipsoid {
 
 fn ellipsoid_lipschitz(radii: Vec3) -> f32 {
     let (m, big) = (radii.min_element() as f64, radii.max_element() as f64);
-    if !(m > 0.0) || !big.is_finite() {
+    if m.is_nan() || m <= 0.0 || !big.is_finite() {
         return f32::INFINITY;
     }
     let t = (big / m) * (big / m);

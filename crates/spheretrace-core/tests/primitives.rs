@@ -14,7 +14,7 @@
 //! is exact and smooth, and that `bounds()` contains every point with
 //! `D <= 0`.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::f64::consts::PI;
 
 use spheretrace_core::glam::{DVec2, DVec3, Vec3};
@@ -635,10 +635,11 @@ fn samples(case: &Case, seed: u64) -> Vec<DVec3> {
     pts
 }
 
-/// Collects failures and reports the first few with the case label.
+/// Collects failures per case and reports how many each case had, with
+/// its first few.
 struct Report {
     test: &'static str,
-    failures: Vec<String>,
+    failures: Vec<(String, String)>,
     count: usize,
 }
 
@@ -647,18 +648,29 @@ impl Report {
         Report { test, failures: Vec::new(), count: 0 }
     }
 
-    fn check(&mut self, ok: bool, msg: impl FnOnce() -> String) {
+    fn check(&mut self, label: &str, ok: bool, msg: impl FnOnce() -> String) {
         self.count += 1;
         if !ok {
-            self.failures.push(msg());
+            self.failures.push((label.to_string(), msg()));
         }
     }
 
     fn finish(self, min_count: usize) {
+        let mut by_case: BTreeMap<&str, Vec<&str>> = BTreeMap::new();
+        for (label, msg) in &self.failures {
+            by_case.entry(label).or_default().push(msg);
+        }
+        let mut text = String::new();
+        for (label, msgs) in &by_case {
+            text += &format!("\n  {label}: {} failures", msgs.len());
+            for m in msgs.iter().take(3) {
+                text += &format!("\n      {m}");
+            }
+        }
         let n = self.failures.len();
-        let head: Vec<&String> = self.failures.iter().take(12).collect();
-        assert!(n == 0, "{}: {n} of {} checks failed, e.g.:\n{:#?}", self.test, self.count, head);
+        assert!(n == 0, "{}: {n} of {} checks failed:{text}", self.test, self.count);
         assert!(self.count >= min_count, "{}: only {} checks ran", self.test, self.count);
+        eprintln!("{}: {} checks passed", self.test, self.count);
     }
 }
 
@@ -705,8 +717,8 @@ fn distance_matches_independent_truth() {
             let d = case.d(p);
             if (case.exact_at)(p, t) {
                 exact_points += 1;
-                report.check((d - t).abs() <= 1e-4 * t.abs().max(1.0), || {
-                    format!("{}: at {p:?} D = {d}, truth = {t}", case.label)
+                report.check(&case.label, (d - t).abs() <= 1e-4 * t.abs().max(1.0), || {
+                    format!("at {p:?} D = {d}, truth = {t}")
                 });
             }
         }
@@ -730,7 +742,7 @@ fn sign_is_negative_inside() {
                 continue; // on the surface, to f32 precision
             }
             let d = case.d(p);
-            report.check((d < 0.0) == (t < 0.0), || format!("{}: at {p:?} D = {d}, truth = {t}", case.label));
+            report.check(&case.label, (d < 0.0) == (t < 0.0), || format!("at {p:?} D = {d}, truth = {t}"));
         }
     }
     report.finish(20_000);
@@ -747,9 +759,9 @@ fn bounds_never_exceed_the_true_distance() {
                 continue; // compared for equality above
             }
             let tol = 1e-5 * t.abs().max(1.0);
-            report.check(d.abs() <= t.abs() + tol, || format!("{}: at {p:?} |D| = {d} > |truth| = {t}", case.label));
+            report.check(&case.label, d.abs() <= t.abs() + tol, || format!("at {p:?} |D| = {d} > |truth| = {t}"));
             if t.abs() > tol {
-                report.check((d < 0.0) == (t < 0.0), || format!("{}: at {p:?} sign D = {d}, truth {t}", case.label));
+                report.check(&case.label, (d < 0.0) == (t < 0.0), || format!("at {p:?} sign D = {d}, truth {t}"));
             }
         }
     }
@@ -773,8 +785,8 @@ fn lipschitz_constant_holds() {
             for q in [q, far] {
                 let (dp, dq) = (case.d(p), case.d(q));
                 let lim = l * (p - q).length() * (1.0 + 1e-4) + 1e-6;
-                report.check((dp - dq).abs() <= lim, || {
-                    format!("{}: |D({p:?}) - D({q:?})| = {} > {lim}", case.label, (dp - dq).abs())
+                report.check(&case.label, (dp - dq).abs() <= lim, || {
+                    format!("|D({p:?}) - D({q:?})| = {} > {lim}", (dp - dq).abs())
                 });
             }
         }
@@ -803,7 +815,7 @@ fn gradient_has_unit_length_where_exact() {
             }
             tested += 1;
             let g = case.shape.gradient_central(to_f32(p), delta as f32).length();
-            report.check((g - 1.0).abs() <= 1e-2, || format!("{}: |grad D| = {g} at {p:?} (truth {t})", case.label));
+            report.check(&case.label, (g - 1.0).abs() <= 1e-2, || format!("|grad D| = {g} at {p:?} (truth {t})"));
         }
         // Bounds are exact in parts at most (the tri prism inside).
         let min = if case.shape.exactness() == Exactness::Exact { 200 } else { 0 };
@@ -820,7 +832,7 @@ fn bounds_contain_every_inside_point() {
         for p in samples(&case, seed_of(&case.label) ^ 6) {
             let pf = to_f32(p);
             if case.shape.distance(pf) <= 0.0 {
-                report.check(b.contains(pf), || format!("{}: {pf:?} has D <= 0 outside {b:?}", case.label));
+                report.check(&case.label, b.contains(pf), || format!("{pf:?} has D <= 0 outside {b:?}"));
             }
         }
     }
