@@ -45,11 +45,12 @@ pub const GRAZING_FACTOR: f32 = 4.0;
 pub const REFINE_TOLERANCE: f32 = 1e-5;
 
 /// Most secant steps of the refinement.
-const MAX_SECANT_STEPS: u32 = 12;
+const MAX_SECANT_STEPS: u32 = 16;
 /// Most false-position steps once the surface is bracketed.
 const MAX_BRACKET_STEPS: u32 = 24;
-/// A secant step is at most this many sphere steps long, so that it cannot
-/// leap across a thin wall that the sphere steps would have found.
+/// A secant step is at first at most this many sphere steps long, so that
+/// it cannot leap across a thin wall that the sphere steps would have
+/// found; the cap grows while the field proves linear along the ray.
 const MAX_SECANT_STRETCH: f32 = 8.0;
 
 /// The distance field as the marcher sees it: `D / L` (a lower bound of the
@@ -319,7 +320,8 @@ pub fn march(field: &mut Field<'_>, ray: &Ray, params: &MarchParams) -> March {
 /// Secant steps `s = -f / f'` estimate the remaining distance to the
 /// surface, with `f'` from the last two samples. Each step is at least a
 /// sphere step `f` (which is safe and always progress) and at most
-/// [`MAX_SECANT_STRETCH`] of them. A step that lands inside (`f < 0`)
+/// [`MAX_SECANT_STRETCH`] of them, a cap that grows while the field falls
+/// as linearly as predicted (grazing rays over flat surfaces). A step that lands inside (`f < 0`)
 /// brackets the surface, and false position (Illinois) narrows the bracket
 /// to the tolerance; the outside end is returned, so the point never lies
 /// past the surface. A step that does not reduce `f` means the ray passes
@@ -334,6 +336,7 @@ pub fn refine(field: &mut Field<'_>, ray: &Ray, prev: (f32, f32), cur: (f32, f32
         // or through rounding: there is no outside sample to bracket with.
         return ta;
     }
+    let mut stretch = MAX_SECANT_STRETCH;
     for _ in 0..MAX_SECANT_STEPS {
         if fa == 0.0 {
             return ta;
@@ -341,7 +344,7 @@ pub fn refine(field: &mut Field<'_>, ray: &Ray, prev: (f32, f32), cur: (f32, f32
         let slope = (fa - fp) / (ta - tp);
         // NaN (no previous sample) or a rising field: plain sphere step.
         let s = if slope < 0.0 { -fa / slope } else { fa };
-        let s = s.clamp(fa, MAX_SECANT_STRETCH * fa);
+        let s = s.clamp(fa, stretch * fa);
         if s < tol {
             return ta;
         }
@@ -353,6 +356,13 @@ pub fn refine(field: &mut Field<'_>, ray: &Ray, prev: (f32, f32), cur: (f32, f32
         if fnew >= fa {
             return ta;
         }
+        // Where the field fell along the ray as the slope predicted, it is
+        // locally linear (a grazing ray over a flat surface) and a longer
+        // step is as safe as the last one: let the cap grow. Otherwise
+        // start again from the short cap.
+        let predicted = -slope * s;
+        let linear = slope < 0.0 && ((fa - fnew) - predicted).abs() <= 0.1 * predicted;
+        stretch = if linear { (4.0 * stretch).min(1e4) } else { MAX_SECANT_STRETCH };
         (tp, fp) = (ta, fa);
         (ta, fa) = (tn, fnew);
     }

@@ -408,9 +408,10 @@ const MISS: PixelSample = PixelSample {
 };
 
 /// Pixels that differ from one of their 8 neighbours enough to need
-/// supersampling: hit against miss, depths differing by more than 5%, normals
-/// more than about 25° apart, albedos or (roughly gamma-encoded) colours
-/// differing by more than 4% in a channel.
+/// supersampling: hit against miss, a neighbour's hit point more than about
+/// 15° off this pixel's tangent plane (an occlusion edge), normals more than
+/// about 25° apart, albedos or (roughly gamma-encoded) colours differing by
+/// more than 5% in a channel.
 pub fn edge_mask(pixels: &[PixelSample], width: u32, height: u32) -> Vec<bool> {
     let (w, h) = (width as i64, height as i64);
     let differs = |a: &PixelSample, b: &PixelSample| -> bool {
@@ -419,13 +420,16 @@ pub fn edge_mask(pixels: &[PixelSample], width: u32, height: u32) -> Vec<bool> {
             return true;
         }
         let perceptual = |c: Vec3| c.max(Vec3::ZERO).powf(1.0 / 2.2);
-        if (perceptual(a.color) - perceptual(b.color)).abs().max_element() > 0.04 {
+        if (perceptual(a.color) - perceptual(b.color)).abs().max_element() > 0.05 {
             return true;
         }
         if !ha {
             return false;
         }
-        (a.depth - b.depth).abs() > 0.05 * a.depth.min(b.depth)
+        // A step off the tangent plane is an occlusion edge; a depth ratio
+        // would flag every pixel of a ground plane near the horizon.
+        let step = b.position - a.position;
+        a.normal.dot(step).abs() > 0.25 * step.length()
             || a.normal.dot(b.normal) < 0.9
             || (a.albedo - b.albedo).abs().max_element() > 0.04
     };

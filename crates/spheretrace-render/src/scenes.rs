@@ -36,19 +36,25 @@ pub fn builtin(name: &str) -> Option<Scene> {
 fn two_lights(sun_softness: f32) -> Vec<Light> {
     vec![
         Light::Directional {
-            direction: Vec3::new(0.7, -0.85, 0.2),
+            direction: Vec3::new(0.65, -0.8, -0.1),
             color: Vec3::new(1.0, 0.92, 0.8),
             intensity: 1.25,
             softness: sun_softness,
         },
         Light::Point {
-            position: Vec3::new(6.0, 4.0, 6.0),
+            position: Vec3::new(5.0, 3.0, 6.0),
             color: Vec3::new(0.55, 0.7, 1.0),
-            intensity: 0.2,
+            intensity: 0.25,
             softness: 0.08,
             falloff: false,
         },
     ]
+}
+
+/// The settings every built-in scene starts from: the defaults with a
+/// brighter ambient, so that the sides the two lights miss are not black.
+fn settings() -> Settings {
+    Settings { ambient: Vec3::new(0.2, 0.22, 0.25), ..Settings::default() }
 }
 
 fn look(eye: Vec3, target: Vec3, fov_degrees: f32) -> Camera {
@@ -115,7 +121,7 @@ fn default_scene() -> Scene {
         settings: Settings {
             background: Background::Sky { horizon: Vec3::new(0.78, 0.84, 0.92), zenith: Vec3::new(0.25, 0.45, 0.82) },
             fog: Some(crate::scene::Fog { color: Vec3::new(0.78, 0.84, 0.92), density: 0.02 }),
-            ..Settings::default()
+            ..settings()
         },
     }
 }
@@ -127,7 +133,7 @@ fn spheres() -> Scene {
         shape,
         camera: look(Vec3::new(1.1, 1.5, 6.0), Vec3::new(1.1, 0.0, 0.0), 40.0),
         lights: two_lights(0.05),
-        settings: Settings::default(),
+        settings: settings(),
     }
 }
 
@@ -137,7 +143,7 @@ fn figure1() -> Scene {
         shape,
         camera: look(Vec3::new(0.0, 2.0, 6.0), Vec3::new(0.0, 1.0, 0.0), 45.0),
         lights: two_lights(0.05),
-        settings: Settings::default(),
+        settings: settings(),
     }
 }
 
@@ -147,6 +153,6 @@ fn csg() -> Scene {
         shape,
         camera: look(Vec3::new(0.0, 1.5, 5.0), Vec3::ZERO, 40.0),
         lights: two_lights(0.05),
-        settings: Settings::default(),
+        settings: settings(),
     }
 }

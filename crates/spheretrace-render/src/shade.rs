@@ -236,9 +236,13 @@ pub fn apply_fog(color: Vec3, fog: &Fog, t: f32) -> Vec3 {
     color.lerp(fog.color, f.clamp(0.0, 1.0))
 }
 
-/// Blinn-Phong for one light: `(diffuse·(n·l)·albedo + specular·(n·h)^s) ·
+/// Blinn-Phong for one light: `(diffuse·albedo + specular·(n·h)^s) · (n·l) ·
 /// radiance`, where `h = normalize(l + v)` and `v` points back to the eye.
 /// Zero when the light is behind the surface.
+///
+/// The specular term is weighted by `n·l` too: unweighted, a light behind
+/// the object puts the half vector near the terminator, and the highlight
+/// would end in a hard line where `n·l` reaches 0.
 pub fn blinn_phong(m: &Material, n: Vec3, to_light: Vec3, to_eye: Vec3, radiance: Vec3) -> Vec3 {
     let ndl = n.dot(to_light);
     if ndl <= 0.0 {
@@ -246,7 +250,7 @@ pub fn blinn_phong(m: &Material, n: Vec3, to_light: Vec3, to_eye: Vec3, radiance
     }
     let h = (to_light + to_eye).normalize_or_zero();
     let spec = if m.specular > 0.0 { m.specular * n.dot(h).max(0.0).powf(m.shininess.max(0.0)) } else { 0.0 };
-    (m.diffuse * ndl * m.color + Vec3::splat(spec)) * radiance
+    (m.diffuse * m.color + Vec3::splat(spec)) * (ndl * radiance)
 }
 
 /// Everything the frame records about one primary ray.

@@ -1,0 +1,24 @@
+//! Timing of the default scene at 1920×1080, 1 spp. Ignored by default:
+//! `cargo test --release -p spheretrace-render --test bench -- --ignored
+//! --nocapture` (or the `preview` example, which also writes the image).
+
+use std::time::Instant;
+
+use spheretrace_render::{builtin, render, RenderOptions};
+
+#[test]
+#[ignore]
+fn default_scene_1080p() {
+    let scene = builtin("default").unwrap();
+    let opts = RenderOptions { width: 1920, height: 1080, ..RenderOptions::default() };
+    let start = Instant::now();
+    let (_, stats) = render(&scene, &opts, &|_, _| {}).unwrap();
+    let secs = start.elapsed().as_secs_f64();
+    println!(
+        "default 1920x1080 1 spp: {secs:.2} s on {} threads, {:.0} primary rays/s, {:.2} steps/ray, {:.1} evaluations/pixel",
+        rayon::current_num_threads(),
+        stats.primary_rays as f64 / secs,
+        stats.mean_steps(),
+        stats.evaluations as f64 / stats.primary_rays as f64
+    );
+}
