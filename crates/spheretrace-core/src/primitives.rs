@@ -946,8 +946,10 @@ pub fn round_cone(r_bottom: f32, r_top: f32, height: f32) -> Shape {
 /// reaches, far from the ellipsoid, the largest gradient of
 /// `k0²/k1`, which exceeds 1 for a non-spherical ellipsoid: see
 /// [`Ellipsoid::lipschitz`]. About 1.003 for an axis ratio of 1.5, 1.21
-/// for 2, 5.3 for 4, 37.5 for 10. Source: Quilez, "distance functions"
-/// (sdEllipsoid) and "ellipsoid SDF" (2008).
+/// for 2, 5.3 for 4, 37.5 for 10. The bound property and the constant are
+/// checked against the exact distance (a root search) in
+/// `tests/primitives.rs`. Source: Quilez, "distance functions"
+/// (sdEllipsoid) and his article on ellipsoid distance bounds.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ellipsoid {
     /// Semi-axes, each `> 0`.
@@ -998,8 +1000,9 @@ impl Ellipsoid {
     /// `x_i = w_i²/|w|²` of `w = p/r²`, `|∇(k0²/k1)|² = Σ x_i·(2 - s²/r_i²)²`
     /// with `s² = Σ x_i·r_i²`. For fixed `s²` that is linear in `x`, so its
     /// maximum is at a vertex of the constraint set, which has two non-zero
-    /// weights: only pairs of radii matter, the function of a pair grows with
-    /// their ratio, so the smallest and largest radii give the maximum. With
+    /// weights: only pairs of radii matter, and the maximum for a pair grows
+    /// with their ratio (checked numerically), so the smallest and largest
+    /// radii give it. With
     /// `t = (max r / min r)²` it is the cubic
     /// `g(x) = x·(1 - (1 - x)(t - 1))² + (1 - x)·(1 + x(t - 1)/t)²` on
     /// `[0, 1]`, maximised here exactly.
