@@ -65,7 +65,7 @@ impl Kind {
 #[derive(Clone, Copy, Debug)]
 pub struct Param {
     pub name: &'static str,
-    /// Type as written in scripts: `float`, `vec3`, `int`, `shape`, `shapes`.
+    /// Type as written in scripts: `float`, `vec3`, `int`, `string`, `shape`, `shapes`.
     pub ty: &'static str,
     pub doc: &'static str,
 }
@@ -106,6 +106,7 @@ impl OpInfo {
 pub fn all() -> Vec<&'static OpInfo> {
     let mut v: Vec<&'static OpInfo> = Vec::new();
     v.extend(crate::primitives::CATALOG.iter());
+    v.extend(crate::grid::CATALOG.iter());
     v.extend(crate::ops::CATALOG.iter());
     v.extend(crate::transform::CATALOG.iter());
     v.extend(crate::domain::CATALOG.iter());

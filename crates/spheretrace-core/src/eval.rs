@@ -104,6 +104,7 @@ fn eval<const M: bool>(shape: &Shape, p: Vec3) -> Sample {
     let d = |distance: f32| Sample { distance, material: None };
     match shape.node() {
         Node::Primitive(prim) => d(prim.distance(p)),
+        Node::Grid(grid) => d(grid.distance(p)),
         Node::Union(v) => {
             let mut best = d(f32::INFINITY);
             for s in v {

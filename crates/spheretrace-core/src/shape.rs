@@ -13,6 +13,7 @@ use glam::Vec3;
 use crate::aabb::Aabb;
 use crate::catalog::{Exactness, Kind, OpInfo, Param};
 use crate::domain::{Pattern, Stretch};
+use crate::grid::Grid;
 use crate::material::Material;
 use crate::primitives::Primitive;
 
@@ -29,6 +30,8 @@ pub enum BoolOp {
 #[derive(Clone, Debug)]
 pub enum Node {
     Primitive(Primitive),
+    /// A sampled field, see [`crate::grid`].
+    Grid(Arc<Grid>),
     /// `min` of the children (equation (3) of the paper).
     Union(Vec<Shape>),
     /// `max` of the children (equation (4)).
@@ -214,7 +217,7 @@ pub static MATERIAL_CATALOG: &[OpInfo] = &[OpInfo {
 
 pub(crate) fn children(node: &Node) -> Vec<&Shape> {
     match node {
-        Node::Primitive(_) => vec![],
+        Node::Primitive(_) | Node::Grid(_) => vec![],
         Node::Union(v) | Node::Intersection(v) => v.iter().collect(),
         Node::Difference(a, b) => vec![a, b],
         Node::Smooth { a, b, .. } | Node::Chamfer { a, b, .. } => vec![a, b],
@@ -247,6 +250,7 @@ fn properties(node: &Node) -> (Aabb, f32, Exactness) {
     let kids = children(node);
     match node {
         Node::Primitive(p) => (p.bounds(), p.lipschitz(), p.info().exactness),
+        Node::Grid(g) => crate::grid::properties(g),
         Node::Union(v) => {
             let b = v.iter().fold(Aabb::EMPTY, |b, s| b.union(&s.bounds()));
             (b, max_l(&kids), weakest(&kids, Exact))
