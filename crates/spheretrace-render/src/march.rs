@@ -30,7 +30,7 @@
 //!   within `1e-5·max(1, t)` of the true surface for exact fields whatever ε
 //!   was, and always on the outside of it.
 
-use glam::Vec3;
+use glam::{Vec3, Vec3A};
 use spheretrace_core::{Aabb, Node, Sample, Shape};
 
 use crate::camera::{Footprint, Ray};
@@ -70,7 +70,9 @@ const MAX_SECANT_STRETCH: f32 = 8.0;
 /// skipping it cannot raise the result above the true distance to the
 /// union. For exact children the result equals the reference `min`
 /// exactly; for bounds it may be larger than the reference value but is
-/// still a bound. Normals and materials use the reference evaluator.
+/// still a bound. Normals use the culled field too (near a surface the
+/// nearest child is never skipped); materials use the reference
+/// [`Shape::sample`].
 #[derive(Debug)]
 pub struct Field<'a> {
     shape: &'a Shape,
@@ -78,8 +80,8 @@ pub struct Field<'a> {
     bounds: Aabb,
     /// The root union's children with their boxes; empty when the root is
     /// not a union.
-    children: Vec<(Aabb, &'a Shape)>,
-    /// Scratch: the children's box distances at the current point.
+    children: Vec<CullChild<'a>>,
+    /// Scratch: the children's squared box distances at the current point.
     box_distances: Vec<f32>,
     evaluations: u64,
 }
@@ -95,7 +97,13 @@ impl<'a> Field<'a> {
             root = shape;
         }
         let children = match root.node() {
-            Node::Union(v) if v.len() > 1 => v.iter().map(|c| (c.bounds(), c)).collect(),
+            Node::Union(v) if v.len() > 1 => v
+                .iter()
+                .map(|c| {
+                    let b = c.bounds();
+                    CullChild { min: b.min.into(), max: b.max.into(), shape: c }
+                })
+                .collect(),
             _ => Vec::new(),
         };
         let box_distances = vec![0.0; children.len()];
@@ -119,20 +127,23 @@ impl<'a> Field<'a> {
         if self.children.is_empty() {
             return self.shape.distance(p) * self.inv_lipschitz;
         }
-        // Box distances are true distances; compare them with D/L.
+        // Box distances are true distances; compare them (squared, to save
+        // the square roots) with D/L.
+        let q = Vec3A::from(p);
         let mut first = 0;
-        let mut first_d = f32::INFINITY;
-        for (i, (b, _)) in self.children.iter().enumerate() {
-            let d = b.distance(p);
-            self.box_distances[i] = d;
-            if d < first_d {
-                (first, first_d) = (i, d);
+        let mut first_d2 = f32::INFINITY;
+        for (i, c) in self.children.iter().enumerate() {
+            let d = (c.min - q).max(q - c.max).max(Vec3A::ZERO);
+            let d2 = d.length_squared();
+            self.box_distances[i] = d2;
+            if d2 < first_d2 {
+                (first, first_d2) = (i, d2);
             }
         }
-        let mut best = self.children[first].1.distance(p) * self.inv_lipschitz;
-        for (i, (_, c)) in self.children.iter().enumerate() {
-            if i != first && self.box_distances[i] < best {
-                best = best.min(c.distance(p) * self.inv_lipschitz);
+        let mut best = self.children[first].shape.distance(p) * self.inv_lipschitz;
+        for (i, c) in self.children.iter().enumerate() {
+            if i != first && best > 0.0 && self.box_distances[i] < best * best {
+                best = best.min(c.shape.distance(p) * self.inv_lipschitz);
             }
         }
         best
@@ -150,17 +161,27 @@ impl<'a> Field<'a> {
         self.shape.sample(p)
     }
 
-    /// The unit normal at `p` by `method`, or zero where the gradient
-    /// vanishes.
+    /// The unit normal at `p` by `method` (the gradient formulas of
+    /// [`Shape::gradient_central`] and [`Shape::gradient_tetra`], on the
+    /// culled field), or zero where the gradient vanishes.
     pub fn normal(&mut self, p: Vec3, method: NormalMethod) -> Vec3 {
         let g = match method {
             NormalMethod::Central { delta } => {
-                self.evaluations += 6;
-                self.shape.gradient_central(p, delta)
+                let (dx, dy, dz) = (Vec3::X * delta, Vec3::Y * delta, Vec3::Z * delta);
+                Vec3::new(
+                    self.distance(p + dx) - self.distance(p - dx),
+                    self.distance(p + dy) - self.distance(p - dy),
+                    self.distance(p + dz) - self.distance(p - dz),
+                )
             }
             NormalMethod::Tetrahedron { delta } => {
-                self.evaluations += 4;
-                self.shape.gradient_tetra(p, delta)
+                const K: [Vec3; 4] = [
+                    Vec3::new(1.0, -1.0, -1.0),
+                    Vec3::new(-1.0, -1.0, 1.0),
+                    Vec3::new(-1.0, 1.0, -1.0),
+                    Vec3::new(1.0, 1.0, 1.0),
+                ];
+                K.iter().map(|&k| k * self.distance(p + k * delta)).sum()
             }
         };
         g.normalize_or_zero()
@@ -170,6 +191,14 @@ impl<'a> Field<'a> {
     pub fn evaluations(&self) -> u64 {
         self.evaluations
     }
+}
+
+/// A child of the root union with its bounding box, for culling.
+#[derive(Debug)]
+struct CullChild<'a> {
+    min: Vec3A,
+    max: Vec3A,
+    shape: &'a Shape,
 }
 
 /// What to do when the ray starts inside a solid.

@@ -2,16 +2,16 @@
 //!
 //! | name      | contents |
 //! |-----------|----------|
-//! | `default` | a sphere, a rounded box, a smooth blob, a CSG piece, a capsule and a mirror ball on a ground plane; soft shadows and AO; looks right at 1280×720 |
+//! | `default` | a sphere, a rounded box, a smooth blob, a CSG piece, a capsule, a torus and a mirror ball on a ground plane; soft shadows, AO, a reflection and fog; looks right at 1280×720 |
 //! | `spheres` | a sphere of radius 1 and a box beside it |
 //! | `figure1` | a sphere above a ground plane, like Figure 1 of the paper |
-//! | `csg`     | a sphere intersected with a box, drilled through on three axes |
+//! | `csg`     | a sphere intersected with a box, minus three cylinders along the axes |
 //!
 //! Every scene uses two lights, a warm key (directional, the sun) and a cool
 //! fill (point).
 
 use glam::Vec3;
-use spheretrace_core::{cuboid, plane, sphere, Material, Shape};
+use spheretrace_core::{capsule, cuboid, cylinder, plane, round_box, sphere, torus, Material, Shape};
 
 use crate::scene::{Background, Camera, Light, Projection, Scene, Settings};
 
@@ -65,11 +65,9 @@ fn ground() -> Shape {
     plane(Vec3::Y, 0.0).material(Material { specular: 0.05, ..Material::from_color(Vec3::new(0.36, 0.35, 0.33)) })
 }
 
-/// A cylinder of radius `r` along y: a capsule long enough that the parts
-/// used by the CSG are all straight.
-// TODO: use the core's cylinder primitive once it exists.
-fn drill(r: f32) -> Shape {
-    sphere(r).elongate(Vec3::new(0.0, 10.0, 0.0))
+/// A cylinder of radius `r` along y, long enough to go through the piece.
+fn drill(r: f32, s: f32) -> Shape {
+    cylinder(r, 2.0 * s)
 }
 
 /// The `csg` piece: sphere ∩ box, minus three drills, centred at the origin
@@ -77,7 +75,7 @@ fn drill(r: f32) -> Shape {
 fn csg_piece(s: f32) -> Shape {
     let body = sphere(1.3 * s) & cuboid(Vec3::splat(s));
     let r = 0.5 * s;
-    let holes = drill(r) | drill(r).rotate_x(90.0) | drill(r).rotate_z(90.0);
+    let holes = drill(r, s) | drill(r, s).rotate_x(90.0) | drill(r, s).rotate_z(90.0);
     body - holes
 }
 
@@ -88,8 +86,7 @@ fn default_scene() -> Scene {
         ..Material::from_color(Vec3::new(r, g, b))
     };
     let red_ball = sphere(1.0).translate(-2.4, 1.0, -0.4).material(plastic(0.8, 0.12, 0.1));
-    let blue_box = cuboid(Vec3::new(0.55, 0.55, 0.55))
-        .round(0.12)
+    let blue_box = round_box(Vec3::splat(0.67), 0.12)
         .rotate_y(30.0)
         .translate(-0.35, 0.67, -1.8)
         .material(plastic(0.1, 0.3, 0.85));
@@ -100,11 +97,12 @@ fn default_scene() -> Scene {
         .translate(0.55, 0.0, 0.5)
         .material(Material { specular: 0.7, shininess: 64.0, ..Material::from_color(Vec3::new(0.95, 0.65, 0.12)) });
     let piece = csg_piece(0.6).rotate_y(-25.0).translate(2.45, 0.6, -0.9).material(plastic(0.2, 0.7, 0.3));
-    let capsule = sphere(0.25)
-        .elongate(Vec3::new(0.6, 0.0, 0.0))
+    let capsule = capsule(Vec3::new(-0.6, 0.0, 0.0), Vec3::new(0.6, 0.0, 0.0), 0.25)
         .rotate_y(-40.0)
         .translate(2.0, 0.25, 1.5)
         .material(plastic(0.75, 0.3, 0.75));
+    let ring =
+        torus(0.42, 0.13).rotate_x(90.0).rotate_y(-35.0).translate(0.75, 0.55, 2.5).material(plastic(0.1, 0.65, 0.7));
     let mirror = sphere(0.45).translate(-1.1, 0.45, 1.5).material(Material {
         color: Vec3::splat(0.9),
         diffuse: 0.15,
@@ -113,7 +111,7 @@ fn default_scene() -> Scene {
         reflectivity: 0.65,
         ..Material::DEFAULT
     });
-    let shape = spheretrace_core::union([ground(), red_ball, blue_box, blob, piece, capsule, mirror]);
+    let shape = spheretrace_core::union([ground(), red_ball, blue_box, blob, piece, capsule, ring, mirror]);
     Scene {
         shape,
         camera: look(Vec3::new(0.6, 2.6, 7.2), Vec3::new(0.0, 0.7, 0.0), 40.0),

@@ -160,9 +160,14 @@ pub fn hard_shadow(field: &mut Field<'_>, sray: &ShadowRay) -> f32 {
 /// Soft shadow, classic (`improved = false`) or improved form; see the
 /// module docs.
 pub fn soft_shadow(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bool) -> f32 {
-    // Beyond the box padded by t_max/k every point is at least t/k from the
-    // surface, so k·h/t >= 1 there: clipping at that box loses nothing.
-    let pad = (sray.t_max / k).min(1e6);
+    // The penumbra test k·h/t < 1 can only fire within t/k of the surface.
+    // Where the ray leaves the box at t_exit, that is t_exit/k: pad the box
+    // by as much and stop there. (Farther out, h grows with the distance to
+    // the box as fast as t/k does, except for rays grazing a box face.)
+    let Some((_, t_exit)) = shadow_interval(field, sray, 0.0) else {
+        return 1.0;
+    };
+    let pad = (t_exit / k).min(1e6);
     let Some((mut t, t1)) = shadow_interval(field, sray, pad) else {
         return 1.0;
     };
