@@ -1,0 +1,194 @@
+//! Running a script: the sandboxed engine, the evaluation, and turning the
+//! final value and the recorded calls into a [`Scene`].
+//!
+//! The sandbox: Rhai itself has no file, network or process access; on top
+//! of that `import` finds no modules (a dummy resolver), `eval` is
+//! disabled, `print`/`debug` go to [`LoadOptions::print`] (stderr by
+//! default, never stdout, which may carry image data), and the engine
+//! enforces the [`Limits`]: operations, wall-clock time (checked from
+//! `on_progress`), call depth, expression depth, string, array and map
+//! sizes, and — in the builders — shape-tree size and depth.
+//!
+//! Each load runs on its own thread with a large stack, so deep (but
+//! allowed) recursion cannot overflow the caller's stack, whatever thread
+//! the caller is on.
+
+use std::cell::RefCell;
+use std::rc::Rc;
+use std::sync::Arc;
+use std::time::Instant;
+
+use rhai::{Dynamic, Engine, EvalAltResult};
+use spheretrace_core::Shape;
+use spheretrace_render::Scene;
+
+use crate::error::{ErrorContext, ErrorKind, SceneError};
+use crate::registry::registry;
+use crate::scene_fns::default_lights;
+use crate::state::State;
+use crate::value::{describe, ShapeValue};
+use crate::{Limits, LoadOptions, Loaded};
+
+/// Stack size of the loader thread.
+const STACK_SIZE: usize = 256 << 20;
+
+/// Loads `source` on a fresh thread (see the module docs).
+pub(crate) fn load(source: &str, name: &str, opts: &LoadOptions) -> Result<Loaded, SceneError> {
+    if opts.limits.max_source_len > 0 && source.len() > opts.limits.max_source_len {
+        return Err(SceneError::new(
+            ErrorKind::Limit,
+            name,
+            format!("the script is {} bytes, more than the limit of {}", source.len(), opts.limits.max_source_len),
+        ));
+    }
+    std::thread::scope(|scope| {
+        let worker = std::thread::Builder::new()
+            .name("spheretrace-scene".into())
+            .stack_size(STACK_SIZE)
+            .spawn_scoped(scope, || run(source, name, opts));
+        match worker {
+            Ok(handle) => handle.join().unwrap_or_else(|panic| {
+                let what = panic
+                    .downcast_ref::<String>()
+                    .map(String::as_str)
+                    .or_else(|| panic.downcast_ref::<&str>().copied())
+                    .unwrap_or("unknown panic");
+                Err(SceneError::new(
+                    ErrorKind::Runtime,
+                    name,
+                    format!("internal error while loading the scene: {what}"),
+                ))
+            }),
+            // No thread to be had: run here.
+            Err(_) => run(source, name, opts),
+        }
+    })
+}
+
+fn engine(limits: &Limits, print: Option<crate::PrintFn>, name: &str) -> Engine {
+    let mut engine = Engine::new();
+    engine.set_max_operations(limits.max_operations);
+    engine.set_max_call_levels(limits.max_call_depth);
+    engine.set_max_expr_depths(limits.max_expr_depth, limits.max_expr_depth);
+    engine.set_max_string_size(limits.max_string_len);
+    engine.set_max_array_size(limits.max_array_len);
+    engine.set_max_map_size(limits.max_map_len);
+    engine.set_max_modules(0);
+    engine.set_module_resolver(rhai::module_resolvers::DummyModuleResolver::new());
+    engine.disable_symbol("eval");
+    engine.set_strict_variables(true);
+    engine.set_fail_on_invalid_map_property(true);
+
+    let out: crate::PrintFn = print.unwrap_or_else(|| Arc::new(|line: &str| eprintln!("{line}")));
+    let (o1, o2) = (out.clone(), out);
+    let (n1, n2) = (name.to_string(), name.to_string());
+    engine.on_print(move |text| o1(&format!("{n1}: {text}")));
+    engine.on_debug(move |text, _, pos| match pos.line() {
+        Some(l) => o2(&format!("{n2}:{l}: {text}")),
+        None => o2(&format!("{n2}: {text}")),
+    });
+
+    let start = Instant::now();
+    let time_limit = limits.time_limit;
+    engine.on_progress(move |ops| {
+        // Reading the clock every operation would cost more than the
+        // operation; every 1024th is plenty for a limit in seconds.
+        if ops % 1024 == 0 && !time_limit.is_zero() && start.elapsed() > time_limit {
+            Some(Dynamic::UNIT)
+        } else {
+            None
+        }
+    });
+    engine
+}
+
+fn run(source: &str, name: &str, opts: &LoadOptions) -> Result<Loaded, SceneError> {
+    let reg = registry();
+    let state = Rc::new(RefCell::new(State::new(opts.limits.clone(), opts.params.clone())));
+    let mut engine = engine(&opts.limits, opts.print.clone(), name);
+    reg.register(&mut engine, state.clone());
+
+    let mut ctx = ErrorContext { file: name, source, limits: &opts.limits, registry: reg, script_fns: Vec::new() };
+    let ast = engine.compile(source).map_err(|e| ctx.parse(&e))?;
+    ctx.script_fns = ast.iter_functions().map(|f| f.name.to_string()).collect();
+
+    let value = match engine.eval_ast::<Dynamic>(&ast) {
+        Ok(v) => v,
+        Err(e) => match *e {
+            EvalAltResult::Exit(v, _) => v,
+            other => return Err(ctx.eval(other)),
+        },
+    };
+    let shape = final_shape(value, source, name)?;
+    let st = state.replace(State::new(Limits::default(), Vec::new()));
+
+    // `--set` names the script never read are errors, not silently ignored.
+    for (given, value) in &st.given {
+        if !st.read.iter().any(|p| &p.name == given) {
+            let names: Vec<&str> = st.read.iter().map(|p| p.name.as_str()).collect();
+            let hint = match crate::suggest::closest(given, names.iter().copied()) {
+                Some(s) => format!("; did you mean `{s}`?"),
+                None => String::new(),
+            };
+            let list =
+                if names.is_empty() { "it reads none".to_string() } else { format!("it reads: {}", names.join(", ")) };
+            return Err(SceneError::new(
+                ErrorKind::Param,
+                name,
+                format!("--set {given}={value}: the scene has no parameter `{given}`{hint} ({list})"),
+            ));
+        }
+    }
+
+    let camera_set = st.camera.is_some();
+    let lights_set = !st.lights.is_empty();
+    let scene = Scene {
+        shape,
+        camera: st.camera.unwrap_or_default(),
+        lights: if lights_set { st.lights } else { default_lights() },
+        settings: st.settings,
+    };
+    Ok(Loaded { scene, params: st.read, camera_set, lights_set })
+}
+
+/// The shape to render: the final value, which must be a shape (or an
+/// array of shapes, taken as their union).
+fn final_shape(value: Dynamic, source: &str, name: &str) -> Result<Shape, SceneError> {
+    if let Some(s) = value.read_lock::<ShapeValue>() {
+        return Ok(s.shape.clone());
+    }
+    if let Ok(a) = value.as_array_ref() {
+        if !a.is_empty() && a.iter().all(|e| e.is::<ShapeValue>()) {
+            return Ok(spheretrace_core::union(a.iter().map(|e| e.clone_cast::<ShapeValue>().shape)));
+        }
+    }
+    let (line, col, text) = last_code_line(source);
+    let message = if value.is_unit() {
+        "the script must end with the shape to render, but its last statement has no value".to_string()
+    } else {
+        format!("the script must end with the shape to render, but its final value is {}", describe(&value))
+    };
+    let mut e = SceneError::new(ErrorKind::NotAShape, name, message);
+    if line > 0 {
+        e = e.at_line_col(source, line, col);
+    }
+    let help = if text.trim_start().starts_with("let ") || text.trim_end().ends_with(';') {
+        "help: end the script with an expression that is a shape, without a `;`: e.g. `scene` after `let scene = ...;`"
+    } else {
+        "help: the last expression of the script is the shape to render, e.g. `sphere(1) | plane([0, 1, 0], -1)`"
+    };
+    Err(e.note(help))
+}
+
+/// The last line with code on it: (1-based line, column of its first
+/// character, text); (0, 0, "") for an empty script.
+fn last_code_line(source: &str) -> (usize, usize, &str) {
+    for (i, line) in source.lines().enumerate().collect::<Vec<_>>().into_iter().rev() {
+        let t = line.trim_start();
+        if !t.is_empty() && !t.starts_with("//") {
+            let col = line.chars().count() - t.chars().count() + 1;
+            return (i + 1, col, line);
+        }
+    }
+    (0, 0, "")
+}

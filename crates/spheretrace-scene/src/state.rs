@@ -1,0 +1,69 @@
+//! What a running script has set so far: camera, lights, settings, the
+//! parameters it read, and the shape-building budget.
+
+use spheretrace_core::Shape;
+use spheretrace_render::{Camera, Light, Settings};
+
+use crate::error::{ErrorKind, HostError};
+use crate::value::{result_depth, ShapeValue};
+use crate::{Limits, ParamInfo};
+
+pub(crate) struct State {
+    pub limits: Limits,
+    pub camera: Option<Camera>,
+    pub lights: Vec<Light>,
+    pub settings: Settings,
+    /// `--set` values, in order (the last one of a name wins).
+    pub given: Vec<(String, String)>,
+    /// Parameters read with `param()`, in first-read order.
+    pub read: Vec<ParamInfo>,
+    /// Nodes plus child links of every shape built so far.
+    pub built: usize,
+}
+
+impl State {
+    pub fn new(limits: Limits, given: Vec<(String, String)>) -> State {
+        State {
+            limits,
+            camera: None,
+            lights: Vec::new(),
+            settings: Settings::default(),
+            given,
+            read: Vec::new(),
+            built: 0,
+        }
+    }
+
+    /// Admits a shape a builder made from `inputs`: measures its depth and
+    /// enforces `max_nodes`, `max_depth` and `max_built_nodes`.
+    pub fn admit(&mut self, shape: Shape, inputs: &[ShapeValue]) -> Result<ShapeValue, HostError> {
+        let l = &self.limits;
+        let limit = |m: String| HostError::new(ErrorKind::Limit, m);
+        let nodes = shape.node_count();
+        if l.max_nodes > 0 && nodes > l.max_nodes {
+            return Err(limit(format!(
+                "the shape tree has {nodes} nodes, more than the limit of {} (a subtree used twice counts twice)",
+                l.max_nodes
+            )));
+        }
+        let depth = result_depth(&shape, inputs);
+        if l.max_depth > 0 && depth as usize > l.max_depth {
+            return Err(limit(format!("the shape tree is more than {} levels deep", l.max_depth))
+                .with_note("help: combine many shapes with one `union([..])` rather than a chain of operations"));
+        }
+        let fresh = inputs.iter().all(|i| !i.shape.ptr_eq(&shape));
+        if fresh {
+            self.built += 1 + shape.children().len();
+            if l.max_built_nodes > 0 && self.built > l.max_built_nodes {
+                return Err(limit(format!(
+                    "the script built more than {} shape nodes and links in all",
+                    l.max_built_nodes
+                ))
+                .with_note(
+                    "help: `s = s | x` in a loop copies the growing union each time; collect the shapes in an array and call `union(array)` once",
+                ));
+            }
+        }
+        Ok(ShapeValue { shape, depth })
+    }
+}
