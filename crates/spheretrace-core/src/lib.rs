@@ -14,7 +14,8 @@
 //! use glam::Vec3;
 //!
 //! let s = sphere(1.0).translate(2.0, 0.0, 0.0).rotate_z(90.0);
-//! assert!(s.distance(Vec3::new(0.0, 2.0, 0.0)).abs() < 1e-5);
+//! // The centre moved from +x to +y, so (0, 2, 0) is one radius deep.
+//! assert!((s.distance(Vec3::new(0.0, 2.0, 0.0)) + 1.0).abs() < 1e-5);
 //! let rounded = cuboid(Vec3::ONE) - sphere(1.2);
 //! assert!(rounded.distance(Vec3::ZERO) > 0.0);
 //! ```

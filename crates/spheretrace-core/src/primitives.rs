@@ -122,13 +122,13 @@ impl Primitive {
     }
 
     /// The Lipschitz constant L of [`Primitive::distance`]:
-    /// `|D(p) - D(q)| <= L·|p - q|`. It is 1 for exact distances and for
-    /// the bounds, except the ellipsoid (see [`Ellipsoid::lipschitz`]).
+    /// `|D(p) - D(q)| <= L·|p - q|`. It is 1 for every primitive: exact
+    /// distances and the bounds are all 1-Lipschitz.
     pub fn lipschitz(&self) -> f32 {
         // No wildcard arm: a new primitive must state its constant.
         match self {
-            Primitive::Ellipsoid(s) => s.lipschitz(),
-            Primitive::Sphere(_)
+            Primitive::Ellipsoid(_)
+            | Primitive::Sphere(_)
             | Primitive::Cuboid(_)
             | Primitive::Plane(_)
             | Primitive::RoundBox(_)
@@ -934,22 +934,18 @@ pub fn round_cone(r_bottom: f32, r_top: f32, height: f32) -> Shape {
 
 /// Ellipsoid with semi-axes `r = (rx, ry, rz)` along x, y and z.
 ///
-/// With `k0 = |p/r|` and `k1 = |p/r²|`:
-/// outside (`k0 >= 1`) `D(p) = k0·(k0 - 1)/k1` (Quilez's bound);
-/// inside `D(p) = min(r)·(k0 - 1)` (the scaled sphere bound). A bound: never
-/// larger in magnitude than the true distance. Quilez's expression is not
-/// used inside because near the centre it tends to `-k0/k1`, which depends
-/// on the direction: its gradient is unbounded there, and it overestimates
-/// the depth (up to `max(r)` against a true `min(r)`).
+/// The exact signed distance. The nearest surface point of `p` is
+/// `x_i = p_i·r_i²/(r_i² + t)`, where `t` is the root of
+/// `g(t) = Σ (p_i·r_i/(r_i² + t))² - 1` in `t > -min(r)²`; `g` is convex and
+/// decreasing there, so Newton's method started left of the root converges
+/// monotonically. It is solved in f64 after folding `p` into the first
+/// octant, with the degenerate cases of points on the coordinate planes
+/// handled as in Eberly, "Distance from a point to an ellipse, an
+/// ellipsoid, or a hyperellipsoid" (Geometric Tools, 2013).
 ///
-/// **Lipschitz constant > 1.** Outside, the gradient of Quilez's bound
-/// reaches, far from the ellipsoid, the largest gradient of
-/// `k0²/k1`, which exceeds 1 for a non-spherical ellipsoid: see
-/// [`Ellipsoid::lipschitz`]. About 1.003 for an axis ratio of 1.5, 1.21
-/// for 2, 5.3 for 4, 37.5 for 10. The bound property and the constant are
-/// checked against the exact distance (a root search) in
-/// `tests/primitives.rs`. Source: Quilez, "distance functions"
-/// (sdEllipsoid) and his article on ellipsoid distance bounds.
+/// Quilez's cheap `k0(k0-1)/k1` is a bound whose Lipschitz constant grows
+/// with the axis ratio (37 for 10:1), which would slow the march of a whole
+/// scene; the exact distance costs a few Newton steps of this node only.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Ellipsoid {
     /// Semi-axes, each `> 0`.
@@ -966,84 +962,107 @@ impl Ellipsoid {
             Param { name: "rz", ty: "float", doc: "semi-axis along z" },
         ],
         summary: "An ellipsoid with semi-axes (rx, ry, rz), centred at the origin.",
-        formula: "k0 = |p/r|; k1 = |p/r²|; outside k0(k0-1)/k1, inside min(r)(k0-1)",
-        exactness: Exactness::Bound,
-        lipschitz: "max(1, max over directions of |grad(k0²/k1)|), which grows with the \
-                    axis ratio m = max(r)/min(r): 1.21 for m = 2, 5.3 for m = 4, 37.5 for m = 10",
-        source: "Quilez \"distance functions\" (sdEllipsoid), scaled sphere bound inside",
+        formula: "|p - x|, x_i = p_i r_i²/(r_i² + t), Σ (p_i r_i/(r_i² + t))² = 1 (Newton, f64)",
+        exactness: Exactness::Exact,
+        lipschitz: "1",
+        source: "Eberly, \"Distance from a point to an ellipse, an ellipsoid, or a hyperellipsoid\"",
     };
 
     #[inline]
     pub fn distance(&self, p: Vec3) -> f32 {
-        let r = self.radii;
-        let k0 = (p / r).length();
-        if k0 >= 1.0 {
-            let k1 = (p / (r * r)).length();
-            k0 * (k0 - 1.0) / k1
-        } else {
-            r.min_element() * (k0 - 1.0)
-        }
+        ellipsoid_distance(p.as_dvec3().abs(), self.radii.as_dvec3()) as f32
     }
 
     pub fn bounds(&self) -> Aabb {
         Aabb::symmetric(self.radii)
     }
-
-    /// The Lipschitz constant of [`Ellipsoid::distance`], rounded up.
-    ///
-    /// Inside, `min(r)·(k0 - 1)` is 1-Lipschitz (`|∇k0| <= 1/min(r)`).
-    /// Outside, write `D = (k0 - 1)·s` with `s = k0/k1`: along a ray from the
-    /// origin `∇D = A + c·B` with `A = s·∇k0` (unit length), `B = k0·∇s`,
-    /// both depending only on the direction, and `c = 1 - 1/k0` in `[0, 1)`.
-    /// `|A + c·B|²` is convex in `c`, so the supremum is `max(1, |A + B|)`
-    /// where `A + B = ∇(k0²/k1)`. In terms of the weights
-    /// `x_i = w_i²/|w|²` of `w = p/r²`, `|∇(k0²/k1)|² = Σ x_i·(2 - s²/r_i²)²`
-    /// with `s² = Σ x_i·r_i²`. For fixed `s²` that is linear in `x`, so its
-    /// maximum is at a vertex of the constraint set, which has two non-zero
-    /// weights: only pairs of radii matter, and the maximum for a pair grows
-    /// with their ratio (checked numerically), so the smallest and largest
-    /// radii give it. With
-    /// `t = (max r / min r)²` it is the cubic
-    /// `g(x) = x·(1 - (1 - x)(t - 1))² + (1 - x)·(1 + x(t - 1)/t)²` on
-    /// `[0, 1]`, maximised here exactly.
-    pub fn lipschitz(&self) -> f32 {
-        ellipsoid_lipschitz(self.radii)
-    }
 }
 
-fn ellipsoid_lipschitz(radii: Vec3) -> f32 {
-    let (m, big) = (radii.min_element() as f64, radii.max_element() as f64);
-    if m.is_nan() || m <= 0.0 || !big.is_finite() {
-        return f32::INFINITY;
+/// Signed distance from `y` (first octant) to the ellipsoid with semi-axes
+/// `e`.
+fn ellipsoid_distance(y: glam::DVec3, e: glam::DVec3) -> f64 {
+    let z = y / e;
+    let g0 = z.length_squared() - 1.0;
+    let sign = if g0 < 0.0 { -1.0 } else { 1.0 };
+    if g0 == 0.0 {
+        return 0.0;
     }
-    let t = (big / m) * (big / m);
-    let (u, a, v) = (t - 1.0, 2.0 - t, (t - 1.0) / t);
-    // g(x) = 1 + c1·x + c2·x² + c3·x³, expanded from the doc comment.
-    let c1 = a * a + 2.0 * v - 1.0;
-    let c2 = 2.0 * a * u + v * v - 2.0 * v;
-    let c3 = u * u - v * v;
-    let g = |x: f64| 1.0 + x * (c1 + x * (c2 + x * c3));
-    let mut best = g(0.0).max(g(1.0));
-    // Critical points: 3·c3·x² + 2·c2·x + c1 = 0.
-    let (qa, qb, qc) = (3.0 * c3, 2.0 * c2, c1);
-    let mut roots = Vec::with_capacity(2);
-    if qa.abs() > 1e-300 {
-        let disc = qb * qb - 4.0 * qa * qc;
-        if disc >= 0.0 {
-            let sq = disc.sqrt();
-            roots.push((-qb + sq) / (2.0 * qa));
-            roots.push((-qb - sq) / (2.0 * qa));
+    let e2 = e * e;
+    let m = e2.min_element();
+    // Components on a coordinate plane (y_i = 0) take part only through the
+    // other axes, unless the nearest point leaves that plane (the interior
+    // "focal" case, handled by the closed form below).
+    let f = |t: f64| {
+        let q = y * e / (e2 + glam::DVec3::splat(t));
+        q.length_squared() - 1.0
+    };
+    let df = |t: f64| {
+        let d = e2 + glam::DVec3::splat(t);
+        let q = y * e / d;
+        -2.0 * (q * q / d).element_sum()
+    };
+    // Bracket the root: g(a) > 0 > g(b). g(t) < 0 for t >= |y|·max(e).
+    let mut b = (y.length() * e.max_element()).max(1e-300);
+    while f(b) >= 0.0 {
+        b *= 2.0;
+    }
+    // Just right of the pole t = -m, g > 0 unless the pole axis has
+    // y_k = 0; then (inside) the nearest point may leave that plane.
+    let mut a = -m + 1e-12 * m;
+    if f(a) <= 0.0 {
+        return sign * ellipsoid_focal(y, e);
+    }
+    // One Newton step from b lands left of the root (g is convex).
+    let nb = b - f(b) / df(b);
+    if nb > a && f(nb) > 0.0 {
+        a = nb;
+    }
+    // Newton from the left never overshoots; bisection guarantees progress
+    // where Newton creeps (next to the pole).
+    for _ in 0..100 {
+        let ga = f(a);
+        let newton = a - ga / df(a);
+        let mid = 0.5 * (a + b);
+        if f(mid) > 0.0 {
+            a = mid.max(newton.min(b));
+        } else {
+            b = mid;
+            a = a.max(newton.min(mid));
         }
-    } else if qb.abs() > 1e-300 {
-        roots.push(-qc / qb);
-    }
-    for x in roots {
-        if (0.0..=1.0).contains(&x) {
-            best = best.max(g(x));
+        if b - a <= 1e-14 * b.abs().max(m) || ga <= 1e-15 {
+            break;
         }
     }
-    // Round up, and keep a margin for f32 evaluation of D.
-    (best.max(1.0).sqrt() * (1.0 + 1e-6)) as f32
+    let t = a;
+    let x = y * e2 / (e2 + glam::DVec3::splat(t));
+    sign * (y - x).length()
+}
+
+/// The nearest-point case where `p` lies on the plane of the smallest axis
+/// (`y_k = 0`) inside the ellipsoid's focal region: the nearest point has
+/// `t = -e_k²` and leaves the plane (Eberly's closed form).
+fn ellipsoid_focal(y: glam::DVec3, e: glam::DVec3) -> f64 {
+    let e2 = e * e;
+    let k = if e2.x <= e2.y && e2.x <= e2.z {
+        0
+    } else if e2.y <= e2.z {
+        1
+    } else {
+        2
+    };
+    let m = e2[k];
+    let mut x = glam::DVec3::ZERO;
+    let mut rest = 1.0;
+    for i in 0..3 {
+        if i == k {
+            continue;
+        }
+        let denom = e2[i] - m;
+        x[i] = if denom > 0.0 { y[i] * e2[i] / denom } else { 0.0 };
+        rest -= (x[i] / e[i]).powi(2);
+    }
+    x[k] = e[k] * rest.max(0.0).sqrt();
+    (y - x).length()
 }
 
 /// An ellipsoid with semi-axes `|radii|`, each at least `1e-6` (a zero

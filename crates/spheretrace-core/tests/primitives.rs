@@ -223,6 +223,9 @@ fn max_over_angle(f: impl Fn(f64) -> f64) -> f64 {
 /// root of `Σ (p_i r_i/(r_i² + t))² = 1`, found by bisection (Eberly,
 /// "Distance from a point to an ellipse, an ellipsoid, or a hyperellipsoid").
 fn ellipsoid_truth(p: DVec3, r: DVec3) -> f64 {
+    // Off the coordinate planes the root lies strictly right of the pole;
+    // a 1e-9 nudge changes the distance by at most 1e-9.
+    let p = DVec3::select(p.cmpeq(DVec3::ZERO), DVec3::splat(1e-9), p);
     let f = |t: f64| ((p * r) / (r * r + DVec3::splat(t))).length_squared();
     let m = r.min_element();
     let mut lo = -m * m;
@@ -497,7 +500,7 @@ fn round_cone_case(label: &str, r1: f64, r2: f64, h: f64) -> Case {
 fn ellipsoid_case(r: DVec3) -> Case {
     let shape = ellipsoid(r.as_vec3());
     let sphere_like = r.max_element() == r.min_element();
-    let case = Case::bound("ellipsoid", shape, move |p| ellipsoid_truth(p, r));
+    let case = Case::exact("ellipsoid", shape, move |p| ellipsoid_truth(p, r));
     if sphere_like {
         // With equal radii both pieces reduce to |p| - r.
         case.exact_where(|_, _| true)
@@ -698,11 +701,7 @@ fn catalogue_and_cached_properties_agree() {
         assert_eq!(case.shape.lipschitz(), p.lipschitz(), "{}", case.label);
         assert_eq!(case.shape.bounds(), p.bounds(), "{}", case.label);
         assert!(p.lipschitz() >= 1.0 && p.lipschitz().is_finite(), "{}", case.label);
-        // Only the ellipsoid is allowed a constant above 1, and only when
-        // its radii differ.
-        if info.name != "ellipsoid" {
-            assert_eq!(p.lipschitz(), 1.0, "{}", case.label);
-        }
+        assert_eq!(p.lipschitz(), 1.0, "{}", case.label);
         assert!(!info.formula.is_empty() && !info.source.is_empty(), "{}", case.label);
     }
 }
@@ -839,60 +838,32 @@ fn bounds_contain_every_inside_point() {
     report.finish(5_000);
 }
 
-// --- the ellipsoid's Lipschitz constant -----------------------------------------
+// --- the ellipsoid near its hard cases ----------------------------------------
 
-/// The far-field gradient of the ellipsoid field approaches the declared
-/// constant (so it is not needlessly loose) and never exceeds it.
+/// Points on the coordinate planes, at the centre, near the poles and far
+/// away, for flat and long ellipsoids, against the bisection truth.
 #[test]
-fn ellipsoid_lipschitz_constant_is_tight() {
-    for (radii, expect) in [(Vec3::new(1.0, 0.5, 0.7), 1.2057), (Vec3::new(1.0, 0.1, 0.1), 37.545)] {
-        let s = ellipsoid(radii);
-        let l = s.lipschitz();
-        assert!((l as f64 - expect).abs() < 1e-3 * expect, "{radii:?}: L = {l}, expected about {expect}");
-        // The steepest directions lie between the longest and shortest
-        // semi-axes (x and y here).
-        let n = 40_000;
-        let mut steepest = 0.0f32;
-        for i in 1..n {
-            let th = (i as f32 / n as f32) * std::f32::consts::FRAC_PI_2;
-            // Far enough for the far-field slope, near enough for f32
-            // differences to resolve it to ~1e-4.
-            let p = 200.0 * Vec3::new(th.cos(), th.sin(), 0.0);
-            steepest = steepest.max(s.gradient_central(p, 0.1).length());
-        }
-        assert!(steepest <= l * 1.001, "{radii:?}: gradient {steepest} above L = {l}");
-        assert!(steepest >= 0.98 * l, "{radii:?}: gradient {steepest} well below L = {l}");
-    }
-}
-
-/// With three different radii the declared constant still bounds the
-/// gradient of Quilez's outside expression, computed here in f64 by finite
-/// differences over random and near-axis directions far away.
-#[test]
-fn ellipsoid_lipschitz_constant_covers_three_radii() {
-    let mut rng = Rng::new(99);
-    for _ in 0..40 {
-        let r = v(rng.range(0.05, 1.0), rng.range(0.05, 1.0), rng.range(0.05, 1.0));
-        let l = ellipsoid(r.as_vec3()).lipschitz() as f64;
-        let f = |p: DVec3| {
-            let k0 = (p / r).length();
-            k0 * (k0 - 1.0) / (p / (r * r)).length()
-        };
-        let mut steepest: f64 = 0.0;
-        for j in 0..4000 {
-            let mut u = rng.direction();
-            if j % 2 == 0 {
-                // Concentrate near the axes, where the peaks are narrow.
-                u *= DVec3::new(1.0, 0.05, 0.05).powf(rng.unit());
-                u = u.normalize();
+fn ellipsoid_is_exact_on_planes_and_near_the_centre() {
+    let mut rng = Rng::new(77);
+    for r in [v(1.0, 0.5, 0.7), v(1.0, 0.1, 0.1), v(0.3, 0.3, 0.3), v(2.0, 2.0, 0.05), v(0.05, 1.0, 1.0)] {
+        let s = ellipsoid(r.as_vec3());
+        let mut pts = vec![DVec3::ZERO, r * 0.999, r * 1.001, r * 50.0, DVec3::new(r.x * 0.5, 0.0, 0.0)];
+        for _ in 0..400 {
+            let mut p = DVec3::new(rng.range(-1.5, 1.5), rng.range(-1.5, 1.5), rng.range(-1.5, 1.5)) * r;
+            // Snap some coordinates onto the planes, where Newton's pole sits.
+            for i in 0..3 {
+                if rng.range(0.0, 1.0) < 0.3 {
+                    p[i] = 0.0;
+                }
             }
-            let p = 1e4 * u;
-            let h = 1e-3;
-            let e = [DVec3::X, DVec3::Y, DVec3::Z];
-            let g = DVec3::from_array(e.map(|e| (f(p + e * h) - f(p - e * h)) / (2.0 * h)));
-            steepest = steepest.max(g.length());
+            pts.push(p);
         }
-        assert!(steepest <= l * (1.0 + 1e-6), "{r:?}: gradient {steepest} above L = {l}");
+        for p in pts {
+            let p32 = p.as_vec3().as_dvec3();
+            let t = ellipsoid_truth(p32, r);
+            let d = s.distance(p32.as_vec3()) as f64;
+            assert!((d - t).abs() <= 1e-4 * t.abs().max(1.0), "ellipsoid {r:?} at {p32:?}: {d} vs {t}");
+        }
     }
 }
 
