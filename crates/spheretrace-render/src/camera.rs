@@ -167,11 +167,7 @@ impl RayGenerator {
     /// for perspective, `view height / image height` for orthographic).
     #[inline]
     pub fn footprint(&self, t: f32) -> f32 {
-        if self.orthographic {
-            2.0 * self.half_height / self.height
-        } else {
-            t * self.pixel_angle()
-        }
+        self.footprint_model().at(t)
     }
 
     /// The [`Footprint`] of this camera's pixels.

@@ -14,6 +14,8 @@
 //! * **Bounding box.** The march starts where the ray enters the shape's
 //!   [`Aabb`](spheretrace_core::Aabb) and gives up where it leaves it; rays
 //!   that miss the box cost no evaluation at all. Boxes may be infinite.
+//!   Within the box, a ray looks only at the objects of the top-level union
+//!   whose boxes it passes near ([`Field::restrict_to_segment`]).
 //! * **Starting inside a solid.** [`InsideStart::MarchOut`] (primary rays)
 //!   walks out of the solid and then traces on, so a camera inside a solid
 //!   sees the scene with that solid clipped away, like a near plane, rather
@@ -81,7 +83,13 @@ pub struct Field<'a> {
     /// The root union's children with their boxes; empty when the root is
     /// not a union.
     children: Vec<CullChild<'a>>,
-    /// Scratch: the children's squared box distances at the current point.
+    /// The children [`Field::distance`] looks at: all of them, or those
+    /// along the current segment.
+    active: Vec<CullChild<'a>>,
+    /// Whether the root is a union worth culling.
+    culling: bool,
+    /// Scratch: the active children's squared box distances at the current
+    /// point.
     box_distances: Vec<f32>,
     evaluations: u64,
 }
@@ -107,7 +115,16 @@ impl<'a> Field<'a> {
             _ => Vec::new(),
         };
         let box_distances = vec![0.0; children.len()];
-        Field { shape, inv_lipschitz, bounds: shape.bounds(), children, box_distances, evaluations: 0 }
+        Field {
+            shape,
+            inv_lipschitz,
+            bounds: shape.bounds(),
+            active: children.clone(),
+            culling: !children.is_empty(),
+            children,
+            box_distances,
+            evaluations: 0,
+        }
     }
 
     pub fn shape(&self) -> &'a Shape {
@@ -120,28 +137,33 @@ impl<'a> Field<'a> {
     }
 
     /// `D(p) / L`: never larger than the distance from `p` to the surface
-    /// (with the top-level union culled, see the type's docs).
+    /// (with the top-level union culled, see the type's docs), or, while
+    /// [restricted](Field::restrict_to_segment), to the surface of the
+    /// children that the segment can reach.
     #[inline]
     pub fn distance(&mut self, p: Vec3) -> f32 {
         self.evaluations += 1;
-        if self.children.is_empty() {
+        if !self.culling {
             return self.shape.distance(p) * self.inv_lipschitz;
         }
         // Box distances are true distances; compare them (squared, to save
         // the square roots) with D/L.
         let q = Vec3A::from(p);
-        let mut first = 0;
+        let mut first = usize::MAX;
         let mut first_d2 = f32::INFINITY;
-        for (i, c) in self.children.iter().enumerate() {
+        for (i, c) in self.active.iter().enumerate() {
             let d = (c.min - q).max(q - c.max).max(Vec3A::ZERO);
             let d2 = d.length_squared();
             self.box_distances[i] = d2;
-            if d2 < first_d2 {
+            if d2 < first_d2 || first == usize::MAX {
                 (first, first_d2) = (i, d2);
             }
         }
-        let mut best = self.children[first].shape.distance(p) * self.inv_lipschitz;
-        for (i, c) in self.children.iter().enumerate() {
+        let Some(c) = self.active.get(first) else {
+            return f32::INFINITY;
+        };
+        let mut best = c.shape.distance(p) * self.inv_lipschitz;
+        for (i, c) in self.active.iter().enumerate() {
             if i != first && best > 0.0 && self.box_distances[i] < best * best {
                 best = best.min(c.shape.distance(p) * self.inv_lipschitz);
             }
@@ -149,10 +171,37 @@ impl<'a> Field<'a> {
         best
     }
 
-    /// `D(p) / L` by the reference evaluator, without culling (counted).
-    pub fn distance_reference(&mut self, p: Vec3) -> f32 {
-        self.evaluations += 1;
-        self.shape.distance(p) * self.inv_lipschitz
+    /// Restricts [`Field::distance`] to the children of the root union
+    /// whose boxes, grown by `pad`, meet the segment `ray(t0..=t1)`, until
+    /// [`Field::unrestrict`].
+    ///
+    /// The restricted value is only meaningful on that segment: there it is
+    /// still a safe step, since the segment never enters the boxes of the
+    /// children left out and so cannot cross their surfaces, and it is the
+    /// full field wherever that is below `pad`, so the ε test (and the
+    /// penumbra test of soft shadows, with `pad = t1/k`) sees every surface
+    /// it would have seen. Rays pay only for the objects along them.
+    pub fn restrict_to_segment(&mut self, ray: &Ray, t0: f32, t1: f32, pad: f32) {
+        if !self.culling {
+            return;
+        }
+        self.active.clear();
+        let pad = Vec3A::splat(pad.max(0.0));
+        for c in &self.children {
+            let b = Aabb::new((c.min - pad).into(), (c.max + pad).into());
+            if let Some((b0, b1)) = b.ray_interval(ray.origin, ray.dir) {
+                if b0 <= t1 && b1 >= t0 {
+                    self.active.push(c.clone());
+                }
+            }
+        }
+    }
+
+    /// Lifts [`Field::restrict_to_segment`].
+    pub fn unrestrict(&mut self) {
+        if self.culling && self.active.len() != self.children.len() {
+            self.active.clone_from(&self.children);
+        }
     }
 
     /// The raw field value and material at `p` (one evaluation).
@@ -194,7 +243,7 @@ impl<'a> Field<'a> {
 }
 
 /// A child of the root union with its bounding box, for culling.
-#[derive(Debug)]
+#[derive(Clone, Debug)]
 struct CullChild<'a> {
     min: Vec3A,
     max: Vec3A,
@@ -270,16 +319,35 @@ impl March {
 /// decisions taken at the box, inside the solid, at the step limit and
 /// after the hit.
 pub fn march(field: &mut Field<'_>, ray: &Ray, params: &MarchParams) -> March {
-    let stop = |outcome, t, steps, started_inside| March { outcome, t, steps, started_inside };
     let Some((box_in, box_out)) = field.bounds().ray_interval(ray.origin, ray.dir) else {
-        return stop(Outcome::Miss, f32::INFINITY, 0, false);
+        return March { outcome: Outcome::Miss, t: f32::INFINITY, steps: 0, started_inside: false };
     };
     let t_start = box_in.max(params.t_min);
     let t_end = box_out.min(params.max_distance);
     // (NaN bounds fail the comparison and count as a miss too.)
     if t_start.partial_cmp(&t_end).is_none_or(|o| o.is_gt()) || params.max_steps == 0 {
-        return stop(Outcome::Miss, f32::INFINITY, 0, false);
+        return March { outcome: Outcome::Miss, t: f32::INFINITY, steps: 0, started_inside: false };
     }
+    // Only the objects within the widest ε of the ray matter to it (a
+    // grazing ray's final test uses GRAZING_FACTOR·ε).
+    let pad = GRAZING_FACTOR * params.epsilon_at(t_end).min(1e6);
+    field.restrict_to_segment(ray, t_start, t_end, pad);
+    let m = march_segment(field, ray, params, box_in, t_start, t_end);
+    field.unrestrict();
+    m
+}
+
+/// The march proper, on `[t_start, t_end]` (`box_in` is the entry of the
+/// shape's box, possibly before `t_min`).
+fn march_segment(
+    field: &mut Field<'_>,
+    ray: &Ray,
+    params: &MarchParams,
+    box_in: f32,
+    t_start: f32,
+    t_end: f32,
+) -> March {
+    let stop = |outcome, t, steps, started_inside| March { outcome, t, steps, started_inside };
 
     let mut t = t_start;
     let mut d = field.distance(ray.at(t));

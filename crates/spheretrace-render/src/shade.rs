@@ -136,9 +136,16 @@ fn shadow_interval(field: &Field<'_>, sray: &ShadowRay, pad: f32) -> Option<(f32
 /// `t_max`, else 1. A ray that runs out of steps counts as lit unless it is
 /// creeping along a surface (within a few thresholds).
 pub fn hard_shadow(field: &mut Field<'_>, sray: &ShadowRay) -> f32 {
-    let Some((mut t, t1)) = shadow_interval(field, sray, 0.0) else {
+    let Some((t, t1)) = shadow_interval(field, sray, 0.0) else {
         return 1.0;
     };
+    field.restrict_to_segment(&sray.ray, t, t1, 4.0 * sray.threshold);
+    let v = hard_shadow_segment(field, sray, t, t1);
+    field.unrestrict();
+    v
+}
+
+fn hard_shadow_segment(field: &mut Field<'_>, sray: &ShadowRay, mut t: f32, t1: f32) -> f32 {
     let mut h = f32::INFINITY;
     for _ in 0..sray.max_steps {
         h = field.distance(sray.ray.at(t));
@@ -168,9 +175,16 @@ pub fn soft_shadow(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bo
         return 1.0;
     };
     let pad = (t_exit / k).min(1e6);
-    let Some((mut t, t1)) = shadow_interval(field, sray, pad) else {
+    let Some((t, t1)) = shadow_interval(field, sray, pad) else {
         return 1.0;
     };
+    field.restrict_to_segment(&sray.ray, t, t1, (t1 / k).min(1e6));
+    let v = soft_shadow_segment(field, sray, k, improved, t, t1);
+    field.unrestrict();
+    v
+}
+
+fn soft_shadow_segment(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bool, mut t: f32, t1: f32) -> f32 {
     let mut res = 1.0f32;
     let mut ph = f32::INFINITY;
     for _ in 0..sray.max_steps {

@@ -150,20 +150,27 @@ fn steps_are_counted_and_box_misses_are_free() {
     let m = march(&mut f, &Ray { origin: Vec3::new(0.0, 5.0, 5.0), dir: Vec3::NEG_Z }, &params(1e-4));
     assert_eq!((m.outcome, m.steps, f.evaluations() - before), (Outcome::Miss, 0, 0));
 
-    // A ray past a sphere takes steps and misses.
+    // A ray past a sphere (inside its box, 0.0006 from its surface) takes
+    // steps and misses.
+    let near = Vec3::new(0.7075, 0.7075, 5.0);
+    let m = march(&mut f, &Ray { origin: near, dir: Vec3::NEG_Z }, &params(1e-4));
+    assert!(!m.is_hit() && m.steps > 10, "{m:?}");
+
+    // Rays pay only for the objects along them: one that passes outside
+    // the near sphere's box does not step down to it.
     let s = sphere(1.0) | sphere(1.0).translate(3.0, 0.0, -100.0);
     let mut f = Field::new(&s);
-    let m = march(&mut f, &Ray { origin: Vec3::new(1.05, 0.0, 5.0), dir: Vec3::NEG_Z }, &params(1e-4));
-    assert!(!m.is_hit() && m.steps > 3, "{m:?}");
+    let m = march(&mut f, &Ray { origin: Vec3::new(1.01, 0.0, 5.0), dir: Vec3::NEG_Z }, &params(1e-4));
+    assert!(!m.is_hit() && m.steps <= 2, "{m:?}");
 }
 
 #[test]
 fn step_limit_on_a_near_miss_is_a_miss() {
-    let s = sphere(1.0) | sphere(1.0).translate(3.0, 0.0, -100.0);
+    let s = sphere(1.0);
     let mut f = Field::new(&s);
-    // Passes 0.01 from the sphere: with 6 steps it never gets there.
+    // Passes 0.0006 from the sphere: with 6 steps it never gets past.
     let p = MarchParams { max_steps: 6, ..params(1e-4) };
-    let m = march(&mut f, &Ray { origin: Vec3::new(1.01, 0.0, 5.0), dir: Vec3::NEG_Z }, &p);
+    let m = march(&mut f, &Ray { origin: Vec3::new(0.7075, 0.7075, 5.0), dir: Vec3::NEG_Z }, &p);
     assert_eq!(m.outcome, Outcome::Exhausted);
     assert_eq!(m.steps, 6);
 }
