@@ -17,25 +17,32 @@
 //! it exactly cell by cell.
 //!
 //! # Outside the box
-//! Let `q` be the nearest point of the box, `d = |p − q|`, `v = f(q)` and
-//! `L` the grid's Lipschitz constant ([`Grid::lipschitz`]). The field is
-//! continued by
+//! Let `q` be the nearest point of the box, `d = |p − q|`, `v = f(q)`, `L`
+//! the interpolant's Lipschitz constant ([`Grid::lipschitz`]) and
+//! `ℓ = min(1, L)`. The field is continued by
 //!
 //! ```text
-//! D(p) = sqrt((L·d)² + v²)   if v >= 0
-//! D(p) = L·d + v             if v <  0
+//! D(p) = sqrt((ℓ·d)² + v²)   if v >= 0
+//! D(p) = ℓ·d + v             if v <  0
 //! ```
 //!
-//! Both are continuous at the box (`d = 0`) and L-Lipschitz: `d` grows
-//! along the outward normal cone of `q` while `f(q)` changes only along the
-//! box, so the two gradients are orthogonal and `|∇D| <= L`. An
-//! L-Lipschitz field satisfies `D(p) / L <= distance(p, {D = 0})`, so
-//! `D / L` is a safe sphere-tracing step. The simpler `d + v` is *not*: its
-//! gradient reaches `sqrt(1 + L²)`, which overshoots by up to 41% for a true
-//! distance grid (the same argument as the twist continuation in
-//! [`crate::domain`]). Where the solid touches the box (`v < 0` on a face)
-//! the continuation extends it outward by `|v| / L`; pad the bounds so that
-//! the boundary samples are positive.
+//! Both are continuous at the box (`d = 0`) and across `v = 0`. `d` grows
+//! along the outward normal cone of `q` while `f(q)` changes only along
+//! the box, so the two gradients are orthogonal. For `v >= 0` that gives
+//! `|∇D|² = (ℓ⁴d² + v²|∇f|²) / D² <= L²`: the continuation is L-Lipschitz
+//! and, for a distance grid, close to the true distance (for points of a
+//! solid inside a convex box, `|p − s|² >= d² + |q − s|²`). For `v < 0` the
+//! gradients add in quadrature, `|∇D| <= sqrt(ℓ² + L²)`. An M-Lipschitz
+//! field satisfies `D(p) / M <= distance(p, {D = 0})`, so the grid node
+//! reports `M = L` when every boundary sample is `>= 0` (a padded bake) and
+//! `M = sqrt(ℓ² + L²)` otherwise ([`Grid::field_lipschitz`]); the marcher's
+//! step `D / M` is then safe. Where the solid touches the box (`v < 0` on a
+//! face) the continuation extends it outward by `|v| / ℓ`; pad the bounds
+//! so that the boundary samples are positive.
+//!
+//! The simpler `d + v` is *not* a bound: for a distance grid its gradient
+//! reaches `sqrt(2)`, so it can overshoot by 41% (the same argument as the
+//! twist continuation in [`crate::domain`]).
 //!
 //! # Lipschitz constant
 //! [`Grid::lipschitz_estimate`] returns two numbers:
@@ -54,8 +61,9 @@
 //!   interpolation needs over the sample estimate, reached at kinks of the
 //!   field (a distance grid's medial axis, sharp corners).
 //!
-//! The grid's node uses `trilinear` (floored at a tiny positive value), so
-//! the marcher's step `D / L` is safe without any tolerance. A caller who
+//! The grid's node uses `trilinear` (floored at a tiny positive value, and
+//! raised for the continuation as above), so the marcher's step `D / L` is
+//! safe without any tolerance. A caller who
 //! prefers speed over the guarantee may set another value with
 //! [`Grid::with_lipschitz`] (for instance `samples`; near kinks the
 //! overshoot is then bounded by about a cell diagonal).
@@ -160,6 +168,8 @@ pub struct Grid {
     /// `(n − 1) / (max − min)`: world to grid coordinates.
     scale: Vec3,
     lipschitz: f32,
+    /// The smallest sample on the boundary faces.
+    boundary_min: f32,
 }
 
 impl fmt::Debug for Grid {
@@ -233,7 +243,17 @@ impl Grid {
         }
         let cells = Vec3::new((dims[0] - 1) as f32, (dims[1] - 1) as f32, (dims[2] - 1) as f32);
         let size = bounds.size();
-        Ok(Grid { samples, dims, bounds, spacing: size / cells, scale: cells / size, lipschitz: 1.0 })
+        let mut grid = Grid {
+            samples,
+            dims,
+            bounds,
+            spacing: size / cells,
+            scale: cells / size,
+            lipschitz: 1.0,
+            boundary_min: 0.0,
+        };
+        grid.boundary_min = boundary_min(&grid);
+        Ok(grid)
     }
 
     /// `[nx, ny, nz]`.
@@ -289,10 +309,33 @@ impl Grid {
         sample_position(dims, bounds, idx)
     }
 
-    /// The Lipschitz constant the grid's node reports and the continuation
-    /// outside the box uses.
+    /// The Lipschitz constant `L` of the interpolant inside the box (by
+    /// default the exact one, `lipschitz_estimate().trilinear`).
     pub fn lipschitz(&self) -> f32 {
         self.lipschitz
+    }
+
+    /// The Lipschitz constant of [`Grid::distance`] over all space, which
+    /// the grid's node reports: `L`, or `sqrt(min(1, L)² + L²)` when some
+    /// boundary sample is negative (see the module docs).
+    pub fn field_lipschitz(&self) -> f32 {
+        if self.boundary_min >= 0.0 {
+            self.lipschitz
+        } else {
+            self.outside_slope().hypot(self.lipschitz)
+        }
+    }
+
+    /// The smallest sample on the box's faces.
+    pub fn boundary_min(&self) -> f32 {
+        self.boundary_min
+    }
+
+    /// `ℓ = min(1, L)`: the slope of the continuation along the outward
+    /// normal.
+    #[inline]
+    fn outside_slope(&self) -> f32 {
+        self.lipschitz.min(1.0)
     }
 
     /// Both Lipschitz figures (see the module docs), over the whole grid.
@@ -410,7 +453,8 @@ impl Grid {
     }
 
     /// The field at `p`: the interpolant inside the box, the continuation
-    /// of the module docs outside. L-Lipschitz with `L = lipschitz()`.
+    /// of the module docs outside. Lipschitz with constant
+    /// [`Grid::field_lipschitz`].
     #[inline]
     pub fn distance(&self, p: Vec3) -> f32 {
         let q = self.bounds.clamp(p);
@@ -418,7 +462,7 @@ impl Grid {
         if q == p {
             return v;
         }
-        let ld = self.lipschitz * (p - q).length();
+        let ld = self.outside_slope() * (p - q).length();
         if v >= 0.0 {
             ld.hypot(v)
         } else {
@@ -497,7 +541,7 @@ impl Grid {
         }
         let d = (p - q).length();
         let n = (p - q) / d;
-        let l = self.lipschitz;
+        let l = self.outside_slope();
         let v = self.interpolate(q);
         if v >= 0.0 {
             let dist = (l * d).hypot(v);
@@ -711,28 +755,28 @@ impl Shape {
 
 /// The properties of a grid node: bounds, Lipschitz constant, exactness.
 pub(crate) fn properties(grid: &Grid) -> (Aabb, f32, Exactness) {
-    let l = grid.lipschitz();
-    // The continuation can extend the solid past the box by |v|/L where
+    let l = grid.field_lipschitz();
+    // The continuation extends the solid past the box by |v|/ℓ where
     // boundary samples are negative.
-    let min_boundary = boundary_min(grid);
-    let bounds = if min_boundary < 0.0 { grid.bounds().pad(-min_boundary / l) } else { grid.bounds() };
+    let min_boundary = grid.boundary_min();
+    let bounds =
+        if min_boundary < 0.0 { grid.bounds().pad(-min_boundary / grid.outside_slope()) } else { grid.bounds() };
     let exactness = if l <= 1.0 { Exactness::Bound } else { Exactness::Lipschitz };
     (bounds, l, exactness)
 }
 
 /// The smallest sample on the grid's boundary faces.
 fn boundary_min(grid: &Grid) -> f32 {
-    let [nx, ny, nz] = grid.dims();
+    let [nx, ny, nz] = grid.dims;
     let mut m = f32::INFINITY;
     for k in 0..nz {
         for j in 0..ny {
+            let row = &grid.samples[grid.index(0, j, k)..grid.index(0, j, k) + nx];
             let interior_row = k > 0 && k < nz - 1 && j > 0 && j < ny - 1;
             if interior_row {
-                m = m.min(grid.sample(0, j, k)).min(grid.sample(nx - 1, j, k));
+                m = m.min(row[0]).min(row[nx - 1]);
             } else {
-                for i in 0..nx {
-                    m = m.min(grid.sample(i, j, k));
-                }
+                m = row.iter().fold(m, |m, v| m.min(*v));
             }
         }
     }
@@ -749,9 +793,9 @@ pub static CATALOG: &[OpInfo] = &[OpInfo {
         Param { name: "max", ty: "vec3", doc: "box corner of the last sample; optional, with `min`" },
     ],
     summary: "A sampled field, trilinearly interpolated inside its box and continued by an L-Lipschitz bound outside.",
-    formula: "trilinear(samples, p) in the box; sqrt((L·d)² + v²) (v >= 0) or L·d + v (v < 0) outside, d = distance to the box, v = value at the nearest box point",
+    formula: "trilinear(samples, p) in the box; outside sqrt((ℓ·d)² + v²) (v >= 0) or ℓ·d + v (v < 0), d = distance to the box, v = value at the nearest box point, ℓ = min(1, L)",
     exactness: Exactness::Lipschitz,
-    lipschitz: "L = the exact Lipschitz constant of the trilinear interpolant (max over cell corners of the one-sided gradient)",
+    lipschitz: "L = the exact Lipschitz constant of the trilinear interpolant (max over cell corners of the one-sided gradient); sqrt(ℓ² + L²) if a boundary sample is negative",
     source: "trilinear interpolation; continuation derived here (see spheretrace-core src/grid.rs)",
 }];
 

@@ -86,6 +86,28 @@ fn outside_the_box_is_lipschitz_and_a_bound() {
 }
 
 #[test]
+fn a_solid_cut_by_the_box_stays_lipschitz_outside() {
+    // The sphere pokes out of the box: boundary samples are negative, the
+    // continuation extends the cut faces and needs the larger constant.
+    let s = sphere(1.0);
+    let grid = s.bake(cube(0.8), [33; 3]).unwrap();
+    assert!(grid.boundary_min() < 0.0);
+    let m = grid.field_lipschitz();
+    assert!((m - 1f32.hypot(grid.lipschitz())).abs() < 1e-6);
+    let g = Shape::grid(grid.clone());
+    assert_eq!(g.lipschitz(), m);
+    assert!(g.bounds().contains(Vec3::new(0.85, 0.0, 0.0)), "{:?}", g.bounds());
+    let mut rng = Rng::new(12);
+    for _ in 0..20000 {
+        let p = rng.vec3(-3.0, 3.0);
+        let q = p + rng.unit() * rng.range(0.0, 1.0);
+        let (dp, dq) = (grid.distance(p), grid.distance(q));
+        assert!((dp - dq).abs() <= m * (p - q).length() * 1.0001 + 1e-5, "not M-Lipschitz at {p} {q}");
+        assert!(g.bounds().contains(p) || dp > 0.0, "solid outside the node's bounds at {p}");
+    }
+}
+
+#[test]
 fn lipschitz_figures() {
     let s = sphere(1.0);
     let grid = s.bake(cube(1.5), [33; 3]).unwrap();
