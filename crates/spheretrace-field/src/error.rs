@@ -1,0 +1,80 @@
+//! The crate's error type. Every variant that concerns a file names it.
+
+use std::path::PathBuf;
+
+use spheretrace_core::GridError;
+
+use crate::mesh::MeshReport;
+
+/// Why reading, writing, baking or importing a field failed.
+#[derive(Debug, thiserror::Error)]
+pub enum FieldError {
+    #[error("{}: {source}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+
+    // --- .npy ---------------------------------------------------------------
+    #[error("{}: not a .npy file (no \\x93NUMPY magic)", path.display())]
+    NotNpy { path: PathBuf },
+    #[error("{}: unsupported .npy format version {major}.{minor} (1.0, 2.0 and 3.0 are read)", path.display())]
+    NpyVersion { path: PathBuf, major: u8, minor: u8 },
+    #[error("{}: truncated: {what}", path.display())]
+    Truncated { path: PathBuf, what: String },
+    #[error("{}: malformed .npy header: {reason}", path.display())]
+    BadHeader { path: PathBuf, reason: String },
+    #[error("{}: dtype {descr:?} is not supported; grids are little-endian float32 ('<f4'), or '<f8' converted", path.display())]
+    WrongDtype { path: PathBuf, descr: String },
+    #[error("{}: big-endian data ({descr:?}); save the array as little-endian ('<f4'), e.g. `a.astype('<f4')`", path.display())]
+    BigEndian { path: PathBuf, descr: String },
+    #[error("{}: Fortran-order array; grids are C order [z][y][x] (save `np.ascontiguousarray(a)`)", path.display())]
+    FortranOrder { path: PathBuf },
+    #[error("{}: array has rank {rank} (shape {shape:?}); a grid is 3-dimensional, indexed [z][y][x]", path.display())]
+    WrongRank { path: PathBuf, rank: usize, shape: Vec<usize> },
+    #[error("{}: shape {shape:?} has {samples} samples, more than the limit of {max} (raise it with the maximum-size option)", path.display())]
+    TooLarge { path: PathBuf, shape: Vec<usize>, samples: u128, max: usize },
+    #[error("{}: header shape {shape:?} needs {expected} bytes of data but the file holds {actual}", path.display())]
+    ShapeMismatch { path: PathBuf, shape: Vec<usize>, expected: u64, actual: u64 },
+
+    // --- sidecar --------------------------------------------------------------
+    #[error("{}: no sidecar with the grid's bounds; give the bounds explicitly or write {}", grid.display(), sidecar.display())]
+    MissingSidecar { grid: PathBuf, sidecar: PathBuf },
+    #[error("{}: bad sidecar: {reason}", path.display())]
+    BadSidecar { path: PathBuf, reason: String },
+
+    // --- grids, baking ----------------------------------------------------------
+    #[error("{}: {source}", path.display())]
+    Grid {
+        path: PathBuf,
+        #[source]
+        source: GridError,
+    },
+    #[error("bad grid: {0}")]
+    BadGrid(#[from] GridError),
+    #[error("cannot bake an unbounded shape without explicit bounds (its bounding box is {min} .. {max})")]
+    Unbounded { min: glam::Vec3, max: glam::Vec3 },
+    #[error("resolution {resolution} is too small: a grid needs at least 2 samples per axis")]
+    BadResolution { resolution: usize },
+    #[error("a {dims:?} grid has more samples than the limit of {max} (raise it with the maximum-size option)")]
+    GridTooLarge { dims: [usize; 3], max: usize },
+
+    // --- meshes -------------------------------------------------------------------
+    #[error("{}: unsupported mesh format (read: .obj, .stl)", path.display())]
+    MeshFormat { path: PathBuf },
+    #[error("{}: {reason}", path.display())]
+    MeshParse { path: PathBuf, reason: String },
+    #[error("{}: no usable triangles ({report})", path.display())]
+    NoTriangles { path: PathBuf, report: MeshReport },
+
+    // --- paths ----------------------------------------------------------------------
+    #[error("{}: outside the scene's folder {} (allow it with the CLI flag for outside paths)", path.display(), root.display())]
+    OutsideRoot { path: PathBuf, root: PathBuf },
+}
+
+pub type Result<T, E = FieldError> = std::result::Result<T, E>;
+
+pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> FieldError + '_ {
+    move |source| FieldError::Io { path: path.to_path_buf(), source }
+}

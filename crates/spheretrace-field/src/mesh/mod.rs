@@ -1,0 +1,211 @@
+//! Triangle meshes as signed distance fields.
+//!
+//! [`load_mesh`] reads `.obj` (tobj) and `.stl` (stl_io, ASCII or binary)
+//! into a triangle soup, cleaning it: triangles with a NaN or infinite
+//! vertex, an index past the vertex list, or (near) zero area are dropped
+//! and counted in a [`MeshReport`], which the caller shows the user. A mesh
+//! with no triangle left is an error. PLY is not read: the maintained PLY
+//! crate needs a newer Rust than this workspace's minimum.
+//!
+//! [`MeshSdf`] is the signed distance: the exact unsigned distance to the
+//! triangles through a BVH, with the sign from the generalised winding
+//! number, so meshes with small holes still have a correct inside.
+
+mod bvh;
+mod sdf;
+
+use std::collections::HashMap;
+use std::fmt;
+use std::path::Path;
+
+use glam::Vec3;
+use spheretrace_core::Aabb;
+
+pub use sdf::{mesh_to_grid, MeshSdf};
+
+use crate::error::{io, FieldError, Result};
+
+/// A triangle soup (counter-clockwise seen from outside for a correct sign).
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct Mesh {
+    pub triangles: Vec<[Vec3; 3]>,
+}
+
+/// What loading and cleaning a mesh found.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct MeshReport {
+    /// Triangles in the file (after triangulating polygons).
+    pub read: usize,
+    /// Triangles kept.
+    pub kept: usize,
+    /// Dropped for a NaN or infinite coordinate.
+    pub non_finite: usize,
+    /// Dropped for (near) zero area: repeated vertices, or collinear.
+    pub degenerate: usize,
+    /// Dropped for a vertex index past the vertex list.
+    pub bad_index: usize,
+    /// Edges of kept triangles used by only one triangle: holes in the
+    /// surface (0 for a closed mesh). Informational: the winding-number
+    /// sign tolerates small holes.
+    pub open_edges: usize,
+}
+
+impl MeshReport {
+    /// True when nothing was dropped.
+    pub fn is_clean(&self) -> bool {
+        self.non_finite == 0 && self.degenerate == 0 && self.bad_index == 0
+    }
+
+    /// Triangles dropped in all.
+    pub fn dropped(&self) -> usize {
+        self.non_finite + self.degenerate + self.bad_index
+    }
+}
+
+impl fmt::Display for MeshReport {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        write!(f, "{} of {} triangles kept", self.kept, self.read)?;
+        let mut parts = Vec::new();
+        if self.non_finite > 0 {
+            parts.push(format!("{} with NaN or infinite coordinates", self.non_finite));
+        }
+        if self.degenerate > 0 {
+            parts.push(format!("{} degenerate (zero area)", self.degenerate));
+        }
+        if self.bad_index > 0 {
+            parts.push(format!("{} with a vertex index out of range", self.bad_index));
+        }
+        if !parts.is_empty() {
+            write!(f, "; dropped {}", parts.join(", "))?;
+        }
+        if self.open_edges > 0 {
+            write!(f, "; {} open edges (not watertight)", self.open_edges)?;
+        }
+        Ok(())
+    }
+}
+
+impl Mesh {
+    /// Builds a cleaned mesh from indexed triangles, reporting what was
+    /// dropped (see the module docs).
+    pub fn from_indexed(vertices: &[Vec3], triangles: &[[usize; 3]]) -> (Mesh, MeshReport) {
+        let mut report = MeshReport { read: triangles.len(), ..MeshReport::default() };
+        let mut out = Vec::with_capacity(triangles.len());
+        let mut edges: HashMap<(usize, usize), u32> = HashMap::new();
+        for t in triangles {
+            if t.iter().any(|&i| i >= vertices.len()) {
+                report.bad_index += 1;
+                continue;
+            }
+            let v = t.map(|i| vertices[i]);
+            if !v.iter().all(|p| p.is_finite()) {
+                report.non_finite += 1;
+                continue;
+            }
+            if is_degenerate(&v) || t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
+                report.degenerate += 1;
+                continue;
+            }
+            for e in 0..3 {
+                let (a, b) = (t[e], t[(e + 1) % 3]);
+                *edges.entry((a.min(b), a.max(b))).or_default() += 1;
+            }
+            out.push(v);
+        }
+        report.kept = out.len();
+        report.open_edges = edges.values().filter(|&&n| n == 1).count();
+        (Mesh { triangles: out }, report)
+    }
+
+    /// The bounding box of the triangles.
+    pub fn bounds(&self) -> Aabb {
+        self.triangles.iter().flatten().fold(Aabb::EMPTY, |b, p| Aabb::new(b.min.min(*p), b.max.max(*p)))
+    }
+}
+
+/// A triangle whose area is negligible against its longest edge (f32
+/// precision): its normal and solid angle are noise.
+fn is_degenerate(v: &[Vec3; 3]) -> bool {
+    let e0 = v[1] - v[0];
+    let e1 = v[2] - v[0];
+    let e2 = v[2] - v[1];
+    let longest2 = e0.length_squared().max(e1.length_squared()).max(e2.length_squared());
+    let cross = e0.cross(e1).length();
+    // NaN-safe: a NaN area counts as degenerate.
+    cross.is_nan() || cross <= 1e-6 * longest2
+}
+
+/// Reads a `.obj` or `.stl` mesh (by extension, case-insensitively) and
+/// cleans it. Errors when the file cannot be read or parsed, or when no
+/// triangle survives cleaning; otherwise the report says what was dropped.
+pub fn load_mesh(path: &Path) -> Result<(Mesh, MeshReport)> {
+    let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let (vertices, faces) = match ext.as_deref() {
+        Some("obj") => read_obj(path)?,
+        Some("stl") => read_stl(path)?,
+        _ => return Err(FieldError::MeshFormat { path: path.to_path_buf() }),
+    };
+    let (mesh, report) = Mesh::from_indexed(&vertices, &faces);
+    if mesh.triangles.is_empty() {
+        return Err(FieldError::NoTriangles { path: path.to_path_buf(), report });
+    }
+    Ok((mesh, report))
+}
+
+fn read_obj(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
+    if !path.exists() {
+        // tobj reports every open failure as one opaque error.
+        std::fs::metadata(path).map_err(io(path))?;
+    }
+    // Positions are indexed directly (no single_index), so shared vertices
+    // stay shared and open edges can be counted.
+    let options = tobj::LoadOptions { triangulate: true, single_index: false, ignore_points: true, ignore_lines: true };
+    let (models, _materials) = tobj::load_obj(path, &options)
+        .map_err(|e| FieldError::MeshParse { path: path.to_path_buf(), reason: format!("OBJ: {e}") })?;
+    let mut vertices = Vec::new();
+    let mut faces = Vec::new();
+    for m in &models {
+        let base = vertices.len();
+        let p = &m.mesh.positions;
+        vertices.extend(p.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])));
+        faces.extend(
+            m.mesh.indices.chunks_exact(3).map(|t| [base + t[0] as usize, base + t[1] as usize, base + t[2] as usize]),
+        );
+    }
+    Ok((vertices, faces))
+}
+
+fn read_stl(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
+    let mut file = std::fs::File::open(path).map_err(io(path))?;
+    let len = file.metadata().map_err(io(path))?.len();
+    let mut head = [0u8; 84];
+    let n = std::io::Read::read(&mut file, &mut head).map_err(io(path))?;
+    let ascii = head[..n.min(5)].eq_ignore_ascii_case(b"solid");
+    // A binary file's size is fixed by its triangle count; check it here
+    // for a clear error (an ASCII file may also start with "solid").
+    if !ascii {
+        if len < 84 {
+            return Err(FieldError::Truncated {
+                path: path.to_path_buf(),
+                what: "shorter than a binary STL header".into(),
+            });
+        }
+        let count = u32::from_le_bytes([head[80], head[81], head[82], head[83]]) as u64;
+        if len != 84 + 50 * count {
+            return Err(FieldError::Truncated {
+                path: path.to_path_buf(),
+                what: format!(
+                    "binary STL header promises {count} triangles ({} bytes) but the file has {len}",
+                    84 + 50 * count
+                ),
+            });
+        }
+    }
+    std::io::Seek::rewind(&mut file).map_err(io(path))?;
+    let mut reader = std::io::BufReader::new(file);
+    let mesh = stl_io::read_stl(&mut reader)
+        .map_err(|e| FieldError::MeshParse { path: path.to_path_buf(), reason: format!("STL: {e}") })?;
+    let vertices = mesh.vertices.iter().map(|v| Vec3::from_array(v.0)).collect();
+    let faces = mesh.faces.iter().map(|f| f.vertices).collect();
+    Ok((vertices, faces))
+}
