@@ -39,6 +39,10 @@ impl Default for Camera {
 }
 
 /// A light source. Intensities multiply the colour; both are linear.
+///
+/// `softness` is the tangent of the light's apparent angular radius: the
+/// soft-shadow estimators use `k = 1/softness`, and 0 gives hard shadows in
+/// any shadow mode.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Light {
     /// A point light (no distance falloff unless `falloff` is set).
