@@ -9,7 +9,7 @@ use anyhow::{bail, Context, Result};
 use spheretrace_render::output::{self, ImageFormat};
 use spheretrace_render::{Aov, RenderOptions, Scene};
 
-use crate::lowargs::{BenchArgs, Command, ImageArgs, LowArgs, RenderArgs};
+use crate::lowargs::{BenchArgs, CheckArgs, Command, EvalArgs, ImageArgs, LowArgs, RenderArgs};
 use crate::scene_arg::load_scene;
 
 /// The largest image width or height.
@@ -33,6 +33,21 @@ pub enum HiArgs {
     Render(RenderJob),
     Scenes,
     Bench(BenchJob),
+    Eval(EvalJob),
+    Check(CheckJob),
+}
+
+/// `spheretrace eval`.
+pub struct EvalJob {
+    pub scene: Scene,
+    pub points: PathBuf,
+    pub output: PathBuf,
+}
+
+/// `spheretrace check`.
+pub struct CheckJob {
+    pub scene_name: String,
+    pub scene: Scene,
 }
 
 /// `spheretrace render`.
@@ -45,6 +60,8 @@ pub struct RenderJob {
     pub output: PathBuf,
     pub aovs: Vec<AovOutput>,
     pub quiet: bool,
+    /// `--watch`: the scene file to poll, with the `--set` values to reload it with.
+    pub watch: Option<(PathBuf, Vec<String>)>,
 }
 
 /// One `--aov NAME=FILE`.
@@ -71,6 +88,8 @@ impl HiArgs {
             Command::Render(args) => Ok(HiArgs::Render(RenderJob::from_args(args)?)),
             Command::Scenes => Ok(HiArgs::Scenes),
             Command::Bench(args) => Ok(HiArgs::Bench(BenchJob::from_args(args)?)),
+            Command::Eval(args) => Ok(HiArgs::Eval(EvalJob::from_args(args)?)),
+            Command::Check(args) => Ok(HiArgs::Check(CheckJob::from_args(args)?)),
         }
     }
 }
@@ -88,11 +107,34 @@ impl RenderJob {
             paths.push(&a.path);
         }
         let scene_name = args.scene.unwrap_or_else(|| DEFAULT_SCENE.to_string());
-        let scene = load_scene(&scene_name)?;
+        let watch = if args.watch {
+            let path = PathBuf::from(&scene_name);
+            if spheretrace_render::scenes::builtin(&scene_name).is_some() || !path.is_file() {
+                bail!("--watch needs a scene file to watch; '{scene_name}' is not one");
+            }
+            Some((path, args.params.set.clone()))
+        } else {
+            None
+        };
         for p in &paths {
             output::check_writable(p)?;
         }
-        Ok(RenderJob { scene_name, scene, options, output: args.output, aovs, quiet: args.quiet })
+        // With --watch a broken script at start is reported by the watch
+        // loop, which keeps waiting for a fix.
+        let scene = match load_scene(&scene_name, &args.params.set) {
+            Ok(scene) => scene,
+            Err(e) if watch.is_some() && e.downcast_ref::<crate::scene_arg::ScriptError>().is_some() => {
+                crate::print_error(&e);
+                spheretrace_render::Scene {
+                    shape: spheretrace_core::union(std::iter::empty()),
+                    camera: Default::default(),
+                    lights: Vec::new(),
+                    settings: Default::default(),
+                }
+            }
+            Err(e) => return Err(e),
+        };
+        Ok(RenderJob { scene_name, scene, options, output: args.output, aovs, quiet: args.quiet, watch })
     }
 }
 
@@ -108,8 +150,29 @@ impl BenchJob {
         if !(1..=MAX_REPEAT).contains(&args.repeat) {
             bail!("invalid --repeat {}: must be in 1..={MAX_REPEAT}", args.repeat);
         }
-        let scene = load_scene(&args.scene)?;
+        let scene = load_scene(&args.scene, &[])?;
         Ok(BenchJob { scene_name: args.scene, scene, options, repeat: args.repeat })
+    }
+}
+
+impl EvalJob {
+    fn from_args(args: EvalArgs) -> Result<EvalJob> {
+        if !args.points.is_file() {
+            bail!("--points {}: no such file", args.points.display());
+        }
+        if args.output.extension().is_none_or(|e| !e.eq_ignore_ascii_case("npy")) {
+            bail!("invalid --output {}: eval writes .npy files", args.output.display());
+        }
+        let scene = load_scene(&args.scene, &args.params.set)?;
+        output::check_writable(&args.output)?;
+        Ok(EvalJob { scene, points: args.points, output: args.output })
+    }
+}
+
+impl CheckJob {
+    fn from_args(args: CheckArgs) -> Result<CheckJob> {
+        let scene = load_scene(&args.scene, &args.params.set)?;
+        Ok(CheckJob { scene_name: args.scene, scene })
     }
 }
 

@@ -55,6 +55,16 @@ pub enum Command {
     Render(RenderArgs),
     /// List the built-in scenes, one name a line.
     Scenes,
+    /// Evaluate a scene's distance field at points from a .npy file.
+    #[command(long_about = "Evaluate a scene's distance field at points: reads an (N, 3) float32 or \
+        float64 .npy array of points and writes an (N) float32 .npy array of signed distances \
+        (negative inside), for sampling SDFs, e.g. to train neural fields.")]
+    Eval(EvalArgs),
+    /// Check a scene: tree size, bounding box, Lipschitz bound and warnings.
+    #[command(long_about = "Parse a scene and report its shape-tree size, bounding box, Lipschitz \
+        bound and exactness, with warnings for operations that make the field a bound or slow \
+        down marching. Exits non-zero only if the scene cannot be loaded.")]
+    Check(CheckArgs),
     /// Time repeated renders of a scene (no file is written).
     #[command(long_about = "Render a scene several times and print the median time, primary rays \
         per second, mean sphere-tracing steps per primary ray and distance-field evaluations \
@@ -64,12 +74,22 @@ pub enum Command {
 
 #[derive(Debug, Args)]
 pub struct RenderArgs {
-    /// The scene: a built-in scene name (see `spheretrace scenes`) [default: default].
+    /// The scene: a scene script (FILE.rhai) or a built-in scene name (see `spheretrace scenes`) [default: default].
     ///
-    /// A built-in name wins over a file of the same name. Scene files
-    /// (.rhai) are not supported yet.
+    /// A built-in name wins over a file of the same name (write ./NAME for
+    /// the file).
     #[arg(value_name = "SCENE")]
     pub scene: Option<String>,
+
+    #[command(flatten)]
+    pub params: ParamArgs,
+
+    /// Re-render whenever the scene file changes (live preview); stop with Ctrl-C.
+    ///
+    /// Errors in the edited script are printed and the previous image is
+    /// kept; rendering resumes once the script is fixed.
+    #[arg(long)]
+    pub watch: bool,
 
     /// The beauty image: FILE.png (8-bit sRGB), FILE.exr or FILE.npy (linear float32 RGB).
     #[arg(short = 'o', long = "output", value_name = "FILE")]
@@ -88,6 +108,42 @@ pub struct RenderArgs {
     /// Print no progress bar and no summary.
     #[arg(short, long)]
     pub quiet: bool,
+}
+
+/// `--set NAME=VALUE`, read in scripts with `param("NAME", default)`.
+#[derive(Debug, Args, Default)]
+pub struct ParamArgs {
+    /// Pass a parameter to the scene script, read there with param("NAME", default). Repeatable.
+    #[arg(long = "set", value_name = "NAME=VALUE")]
+    pub set: Vec<String>,
+}
+
+#[derive(Debug, Args)]
+pub struct EvalArgs {
+    /// The scene: a scene script (FILE.rhai) or a built-in scene name.
+    #[arg(value_name = "SCENE")]
+    pub scene: String,
+
+    /// Input points: an (N, 3) float32 or float64 .npy array.
+    #[arg(long, value_name = "IN.npy")]
+    pub points: PathBuf,
+
+    /// Output distances: an (N) float32 .npy array, written atomically.
+    #[arg(short = 'o', long = "output", value_name = "OUT.npy")]
+    pub output: PathBuf,
+
+    #[command(flatten)]
+    pub params: ParamArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct CheckArgs {
+    /// The scene: a scene script (FILE.rhai) or a built-in scene name.
+    #[arg(value_name = "SCENE")]
+    pub scene: String,
+
+    #[command(flatten)]
+    pub params: ParamArgs,
 }
 
 #[derive(Debug, Args)]

@@ -8,6 +8,7 @@
 //! a failure while running.
 
 mod bench_cmd;
+mod eval_cmd;
 mod hiargs;
 mod lowargs;
 mod progress;
@@ -61,11 +62,26 @@ fn run(hi: HiArgs) -> anyhow::Result<()> {
             bench_cmd::run(&job, &mut out)?;
             Ok(out.flush()?)
         }
+        HiArgs::Eval(job) => eval_cmd::run(&job),
+        HiArgs::Check(job) => {
+            let report = spheretrace_scene::check(&job.scene);
+            let mut out = io::stdout().lock();
+            writeln!(out, "scene: {}", job.scene_name)?;
+            let text = report.to_string();
+            writeln!(out, "{}", text.trim_end())?;
+            Ok(out.flush()?)
+        }
     }
 }
 
-/// `spheretrace: error: a: b: c` on one line.
-fn print_error(err: &anyhow::Error) {
+/// `spheretrace: error: a: b: c` on one line; a scene-script error keeps
+/// its own lines (location, the offending source line and a caret).
+pub(crate) fn print_error(err: &anyhow::Error) {
+    if let Some(script) = err.chain().find_map(|e| e.downcast_ref::<scene_arg::ScriptError>()) {
+        let text = script.to_string();
+        eprintln!("spheretrace: error: {}", text.trim_end().strip_prefix("error: ").unwrap_or(&text));
+        return;
+    }
     eprintln!("spheretrace: error: {}", one_line(&format!("{err:#}")));
 }
 

@@ -1,18 +1,60 @@
 //! `spheretrace render`: render, then write the image and the AOVs.
 
-use std::time::Instant;
+use std::path::Path;
+use std::time::{Duration, Instant, SystemTime};
 
 use anyhow::{Context, Result};
-use spheretrace_render::{output, render};
+use spheretrace_render::{output, render, Scene};
 
 use crate::hiargs::RenderJob;
 use crate::progress::Progress;
 use crate::report;
 
 pub fn run(job: &RenderJob) -> Result<()> {
+    match &job.watch {
+        None => render_once(job, &job.scene),
+        Some((path, sets)) => watch(job, path, sets),
+    }
+}
+
+/// How often `--watch` looks at the scene file.
+const WATCH_INTERVAL: Duration = Duration::from_millis(200);
+
+/// Renders, then re-renders whenever the scene file's modification time
+/// or size changes. Script and render errors are printed and the loop
+/// waits for the next change; it ends only when interrupted.
+fn watch(job: &RenderJob, path: &Path, sets: &[String]) -> Result<()> {
+    let stamp = |p: &Path| std::fs::metadata(p).ok().map(|m| (m.modified().unwrap_or(SystemTime::UNIX_EPOCH), m.len()));
+    let mut seen = stamp(path);
+    // An empty scene stands for a script that failed to load at start.
+    if job.scene.shape.bounds().is_empty() && job.scene.lights.is_empty() {
+        eprintln!("spheretrace: watching {} for changes (Ctrl-C to stop)", path.display());
+    } else {
+        if let Err(e) = render_once(job, &job.scene) {
+            crate::print_error(&e);
+        }
+        eprintln!("spheretrace: watching {} for changes (Ctrl-C to stop)", path.display());
+    }
+    loop {
+        std::thread::sleep(WATCH_INTERVAL);
+        let now = stamp(path);
+        if now == seen || now.is_none() {
+            continue;
+        }
+        // Let an editor finish writing before reading the file.
+        std::thread::sleep(Duration::from_millis(50));
+        seen = stamp(path);
+        match crate::scene_arg::load_scene_file(path, sets).and_then(|scene| render_once(job, &scene)) {
+            Ok(()) => {}
+            Err(e) => crate::print_error(&e),
+        }
+    }
+}
+
+fn render_once(job: &RenderJob, scene: &Scene) -> Result<()> {
     let progress = Progress::new(job.quiet);
     let start = Instant::now();
-    let (frame, stats) = render(&job.scene, &job.options, &|done, total| progress.update(done, total))
+    let (frame, stats) = render(scene, &job.options, &|done, total| progress.update(done, total))
         .with_context(|| format!("rendering scene '{}' failed", job.scene_name))?;
     let elapsed = start.elapsed();
     progress.finish();

@@ -1,32 +1,58 @@
-//! Turning the SCENE argument into a [`Scene`]: a built-in scene name now,
-//! a scene file once the script front end lands (its loader plugs into
-//! [`load_scene`]).
+//! Turning the SCENE argument into a [`Scene`]: a built-in scene name or a
+//! scene script (`.rhai`, run by spheretrace-scene in its sandbox).
 
 use std::path::Path;
 
 use anyhow::{bail, Result};
 use spheretrace_render::{scenes, Scene};
+use spheretrace_scene::{LoadOptions, SceneError};
 
 pub use scenes::builtin_names;
 
-/// Loads the scene named by `arg`. A built-in scene name wins over a file
-/// of the same name (write `./default` to mean the file).
-pub fn load_scene(arg: &str) -> Result<Scene> {
+/// Loads the scene named by `arg`, passing `sets` (`NAME=VALUE`) to a
+/// script. A built-in scene name wins over a file of the same name (write
+/// `./default` to mean the file).
+pub fn load_scene(arg: &str, sets: &[String]) -> Result<Scene> {
     if let Some(scene) = scenes::builtin(arg) {
+        if let Some(first) = sets.first() {
+            bail!("--set {first}: built-in scene '{arg}' takes no parameters (only scene scripts do)");
+        }
         return Ok(scene);
     }
     let path = Path::new(arg);
-    if path.extension().is_some_and(|e| e == "rhai") || path.exists() {
-        return load_scene_file(path);
+    if path.exists() {
+        return load_scene_file(path, sets);
     }
-    bail!("unknown scene '{arg}' (built-in scenes: {})", scenes::builtin_names().join(", "))
+    if path.extension().is_some_and(|e| e == "rhai") {
+        bail!("scene file {}: no such file", path.display());
+    }
+    bail!("unknown scene '{arg}': no such file, and not a built-in scene ({})", scenes::builtin_names().join(", "))
 }
 
-/// Loads a scene file. The script front end arrives with a later change.
-fn load_scene_file(path: &Path) -> Result<Scene> {
-    bail!(
-        "{}: scene files are not supported yet; use a built-in scene ({})",
-        path.display(),
-        scenes::builtin_names().join(", ")
-    )
+/// The `--set` values as script parameters.
+pub fn load_options(sets: &[String]) -> Result<LoadOptions> {
+    let mut opts = LoadOptions::default();
+    for s in sets {
+        opts.set(s).map_err(anyhow::Error::msg)?;
+    }
+    Ok(opts)
 }
+
+/// Loads a scene script. Its errors keep their multi-line form (location,
+/// source line and caret); [`crate::print_error`] prints them whole.
+pub fn load_scene_file(path: &Path, sets: &[String]) -> Result<Scene> {
+    let opts = load_options(sets)?;
+    spheretrace_scene::load_file(path, &opts).map_err(|e| anyhow::Error::new(ScriptError(e)))
+}
+
+/// A scene-script error, printed as the scene crate formats it.
+#[derive(Debug)]
+pub struct ScriptError(pub SceneError);
+
+impl std::fmt::Display for ScriptError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        self.0.fmt(f)
+    }
+}
+
+impl std::error::Error for ScriptError {}

@@ -206,7 +206,7 @@ fn bad_arguments_fail_cleanly_and_write_nothing() {
         ("missing -o", &["render", "--width", "10"]),
         ("unknown option", &["render", "-o", "out.png", "--frobnicate"]),
         ("unknown scene", &["render", "no-such-scene", "-o", "out.png"]),
-        ("scene file", &["render", "scene.rhai", "-o", "out.png"]),
+        ("missing scene file", &["render", "scene.rhai", "-o", "out.png"]),
         ("unknown subcommand", &["paint"]),
         ("bench repeat 0", &["bench", "--repeat", "0"]),
         ("bench width 0", &["bench", "--width", "0"]),
@@ -236,7 +236,7 @@ fn error_messages_say_what_is_wrong() {
     check(&["render", "-o", "o.png", "--aov", "depth"], &["NAME=FILE"]);
     check(&["render", "-o", "o.bmp"], &["o.bmp", "'.bmp'", ".png"]);
     check(&["render", "-o", "missing/o.png"], &["missing", "does not exist"]);
-    check(&["render", "scene.rhai", "-o", "o.png"], &["scene files are not supported yet"]);
+    check(&["render", "scene.rhai", "-o", "o.png"], &["scene.rhai", "no such file"]);
     check(&["render", "nope", "-o", "o.png"], &["unknown scene 'nope'", "default"]);
 }
 
