@@ -249,10 +249,36 @@ pub(crate) struct ErrorContext<'a> {
 }
 
 impl ErrorContext<'_> {
+    /// Function names, the script's own first (they are the likeliest
+    /// typo targets, and ties go to the first candidate).
     fn candidates(&self) -> Vec<&str> {
-        let mut v: Vec<&str> = self.registry.names();
-        v.extend(self.script_fns.iter().map(String::as_str));
+        let mut v: Vec<&str> = self.script_fns.iter().map(String::as_str).collect();
+        v.extend(self.registry.names());
         v.extend(crate::registry::RHAI_BUILTINS.iter().copied());
+        v
+    }
+
+    /// Identifiers written in the source: the variables a misspelled name
+    /// most likely meant.
+    fn source_identifiers(&self) -> Vec<&str> {
+        let mut v: Vec<&str> = Vec::new();
+        let bytes = self.source.as_bytes();
+        let mut i = 0;
+        while i < bytes.len() {
+            let c = bytes[i];
+            if c.is_ascii_alphabetic() || c == b'_' {
+                let start = i;
+                while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
+                    i += 1;
+                }
+                let word = &self.source[start..i];
+                if !v.contains(&word) {
+                    v.push(word);
+                }
+            } else {
+                i += 1;
+            }
+        }
         v
     }
 
@@ -290,7 +316,7 @@ impl ErrorContext<'_> {
             let msg = format!("unknown variable `{name}`; `{name}` is a function: call it with arguments");
             return (ErrorKind::UnknownVariable, msg, self.registry.expectation(name).map(|e| format!("help: {e}")));
         }
-        let msg = match self.suggest(name) {
+        let msg = match crate::suggest::closest(name, self.source_identifiers()) {
             Some(s) => format!("unknown variable `{name}`; did you mean `{s}`?"),
             None => format!("unknown variable `{name}`"),
         };

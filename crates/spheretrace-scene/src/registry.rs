@@ -795,22 +795,28 @@ fn combinators(b: &mut Builder) {
         let (x, y) = (c.shape(0)?, c.shape(1)?);
         c.finish(x.difference(&y))
     });
+    // The polynomial smooth minimum is NaN when an operand is +inf (empty
+    // space), so blends with `empty()` (a common loop accumulator) fall
+    // back to the sharp operation, which is what the blend tends to.
     macro_rules! blend {
-        ($($name:literal => $method:ident),*) => {$(
+        ($($name:literal => $method:ident / $sharp:ident),*) => {$(
             b.op($name, |c| {
                 let (x, y) = (c.shape(0)?, c.shape(1)?);
                 let k = c.nonneg(2)?;
+                if is_empty(&x) || is_empty(&y) {
+                    return c.finish(x.$sharp(&y));
+                }
                 c.finish(x.$method(&y, k))
             });
         )*};
     }
     blend!(
-        "smooth_union" => smooth_union,
-        "smooth_intersection" => smooth_intersection,
-        "smooth_difference" => smooth_difference,
-        "chamfer_union" => chamfer_union,
-        "chamfer_intersection" => chamfer_intersection,
-        "chamfer_difference" => chamfer_difference
+        "smooth_union" => smooth_union / union,
+        "smooth_intersection" => smooth_intersection / intersection,
+        "smooth_difference" => smooth_difference / difference,
+        "chamfer_union" => chamfer_union / union,
+        "chamfer_intersection" => chamfer_intersection / intersection,
+        "chamfer_difference" => chamfer_difference / difference
     );
     let ops: [(&'static str, &str, Body); 3] = [
         ("|", "The union of `a` and `b`, as `union(a, b)`.", |c| {
@@ -837,6 +843,10 @@ fn combinators(b: &mut Builder) {
             body,
         );
     }
+}
+
+fn is_empty(s: &Shape) -> bool {
+    matches!(s.node(), spheretrace_core::Node::Union(v) if v.is_empty())
 }
 
 fn transforms(b: &mut Builder) {

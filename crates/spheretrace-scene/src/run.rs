@@ -13,7 +13,7 @@
 //! allowed) recursion cannot overflow the caller's stack, whatever thread
 //! the caller is on.
 
-use std::cell::RefCell;
+use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 use std::sync::Arc;
 use std::time::Instant;
@@ -88,6 +88,24 @@ fn engine(limits: &Limits, print: Option<crate::PrintFn>, name: &str) -> Engine 
         None => o2(&format!("{n2}: {text}")),
     });
 
+    // Rhai checks the size of a map on most operations but not when
+    // `m[key] = value` or `m.key = value` adds an entry, so a loop could
+    // grow a map without bound. Every 1024th variable access rescans the
+    // current scope's data against the limits.
+    let accesses = Cell::new(0u32);
+    let sizes = (limits.max_array_len, limits.max_map_len, limits.max_string_len);
+    #[allow(deprecated)] // `on_var` is stable in use, only marked volatile.
+    engine.on_var(move |_, _, ctx| {
+        let n = accesses.get().wrapping_add(1);
+        accesses.set(n);
+        if n % 1024 == 0 {
+            for (_, _, v) in ctx.scope().iter_raw() {
+                check_sizes(v, sizes)?;
+            }
+        }
+        Ok(None)
+    });
+
     let start = Instant::now();
     let time_limit = limits.time_limit;
     engine.on_progress(move |ops| {
@@ -100,6 +118,50 @@ fn engine(limits: &Limits, print: Option<crate::PrintFn>, name: &str) -> Engine 
         }
     });
     engine
+}
+
+/// Errors when `v` holds more array elements, map entries or string bytes
+/// than allowed, counting nested values in full.
+fn check_sizes(v: &Dynamic, limits: (usize, usize, usize)) -> Result<(), Box<EvalAltResult>> {
+    let mut totals = (0, 0, 0);
+    add_sizes(v, &mut totals, limits, 0)
+}
+
+fn add_sizes(
+    v: &Dynamic,
+    totals: &mut (usize, usize, usize),
+    (max_arr, max_map, max_str): (usize, usize, usize),
+    depth: usize,
+) -> Result<(), Box<EvalAltResult>> {
+    let too_large = |what: &str| Box::new(EvalAltResult::ErrorDataTooLarge(what.to_string(), rhai::Position::NONE));
+    // Rhai's own size checks recurse over nesting too; this only keeps a
+    // pathological nest from taking the loader's stack.
+    if depth > 10_000 {
+        return Err(too_large("Nesting of arrays and maps"));
+    }
+    if let Ok(a) = v.as_array_ref() {
+        totals.0 += a.len();
+        if max_arr > 0 && totals.0 > max_arr {
+            return Err(too_large("Size of array"));
+        }
+        for e in a.iter() {
+            add_sizes(e, totals, (max_arr, max_map, max_str), depth + 1)?;
+        }
+    } else if let Ok(m) = v.as_map_ref() {
+        totals.1 += m.len();
+        if max_map > 0 && totals.1 > max_map {
+            return Err(too_large("Size of object map"));
+        }
+        for e in m.values() {
+            add_sizes(e, totals, (max_arr, max_map, max_str), depth + 1)?;
+        }
+    } else if let Some(s) = v.read_lock::<rhai::ImmutableString>() {
+        totals.2 += s.len();
+        if max_str > 0 && totals.2 > max_str {
+            return Err(too_large("Length of string"));
+        }
+    }
+    Ok(())
 }
 
 fn run(source: &str, name: &str, opts: &LoadOptions) -> Result<Loaded, SceneError> {

@@ -264,6 +264,17 @@ fn materials_tag_subtrees_and_inner_tags_win() {
 }
 
 #[test]
+fn blends_with_empty_space_are_the_other_shape() {
+    // The smooth minimum of +inf and d is NaN; `empty()` accumulators must
+    // not poison the field.
+    let s = shape("let acc = empty(); for r in [0.5, 0.3] { acc = acc.smooth_union(sphere(r), 0.2); } acc");
+    let want = sphere(0.5).smooth_union(&sphere(0.3), 0.2);
+    assert_same("smooth with empty", &s, &want);
+    assert!(shape("empty().smooth_intersection(sphere(1), 0.3)").distance(Vec3::ZERO).is_infinite());
+    assert_same("difference", &shape("sphere(1).smooth_difference(empty(), 0.3)"), &ball());
+}
+
+#[test]
 fn mirror_flags_are_per_axis() {
     let s = shape("sphere(0.5).translate(1, 1, 1).mirror(false, true, false)");
     assert_same("mirror y", &s, &sphere(0.5).translate(1.0, 1.0, 1.0).mirror(false, true, false));
