@@ -445,6 +445,12 @@ impl ErrorContext<'_> {
         if let Some(op) = OPERATORS.iter().find(|o| o.0 == name) {
             return mk(ErrorKind::Type, format!("operator `{name}` is not defined for {got}; {}", op.1));
         }
+        if !name.starts_with(|c: char| c.is_alphabetic() || c == '_') {
+            return mk(ErrorKind::Type, format!("operator `{name}` is not defined for {got}"));
+        }
+        if crate::registry::RHAI_BUILTINS.contains(&name) {
+            return mk(ErrorKind::Type, format!("no version of `{name}` takes {got}"));
+        }
         if self.script_fns.iter().any(|f| f == name) {
             return mk(
                 ErrorKind::Type,

@@ -58,7 +58,8 @@ pub use error::{ErrorKind, SceneError};
 pub use scene_fns::default_lights;
 
 /// Sandbox limits. A value of 0 means "no limit" (do not use 0 for scripts
-/// from others).
+/// from others), except for `max_call_depth`, where 0 forbids calls to
+/// script functions.
 ///
 /// The defaults end an endless loop in well under a second (the operation
 /// limit), runaway recursion at 64 calls, and keep a script's memory to

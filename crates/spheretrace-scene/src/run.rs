@@ -73,6 +73,7 @@ fn engine(limits: &Limits, print: Option<crate::PrintFn>, name: &str) -> Engine 
     engine.set_max_string_size(limits.max_string_len);
     engine.set_max_array_size(limits.max_array_len);
     engine.set_max_map_size(limits.max_map_len);
+    // No imports at all: 0 modules allowed, and a resolver that finds none.
     engine.set_max_modules(0);
     engine.set_module_resolver(rhai::module_resolvers::DummyModuleResolver::new());
     engine.disable_symbol("eval");

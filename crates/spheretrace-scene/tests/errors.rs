@@ -91,6 +91,8 @@ fn operators_on_non_shapes_say_what_they_do() {
         "operator `|` expects two shapes (`a | b` is the union of `a` and `b`",
     );
     expect("sphere(1) + sphere(2)", ErrorKind::Type, 1, 11, "shapes combine with `|` (union)");
+    expect("sphere(1) == sphere(1)", ErrorKind::Type, 1, 11, "operator `==` is not defined for (shape, shape)");
+    expect("sphere(sin(\"x\"))", ErrorKind::Type, 1, 8, "no version of `sin` takes (string)");
 }
 
 #[test]
