@@ -72,7 +72,9 @@ const MAX_SECANT_STRETCH: f32 = 8.0;
 /// skipping it cannot raise the result above the true distance to the
 /// union. For exact children the result equals the reference `min`
 /// exactly; for bounds it may be larger than the reference value but is
-/// still a bound. Normals use the culled field too (near a surface the
+/// still a bound. Each child's value is divided by its own Lipschitz bound
+/// rather than the scene's, so one twisted or displaced object does not
+/// shrink the steps everywhere. Normals use the culled field too (near a surface the
 /// nearest child is never skipped); materials use the reference
 /// [`Shape::sample`].
 #[derive(Debug)]
@@ -109,7 +111,9 @@ impl<'a> Field<'a> {
                 .iter()
                 .map(|c| {
                     let b = c.bounds();
-                    CullChild { min: b.min.into(), max: b.max.into(), shape: c }
+                    let l = c.lipschitz();
+                    let inv_lipschitz = if l.is_finite() && l > 0.0 { 1.0 / l } else { 1.0 };
+                    CullChild { min: b.min.into(), max: b.max.into(), inv_lipschitz, shape: c }
                 })
                 .collect(),
             _ => Vec::new(),
@@ -162,10 +166,10 @@ impl<'a> Field<'a> {
         let Some(c) = self.active.get(first) else {
             return f32::INFINITY;
         };
-        let mut best = c.shape.distance(p) * self.inv_lipschitz;
+        let mut best = c.shape.distance(p) * c.inv_lipschitz;
         for (i, c) in self.active.iter().enumerate() {
             if i != first && best > 0.0 && self.box_distances[i] < best * best {
-                best = best.min(c.shape.distance(p) * self.inv_lipschitz);
+                best = best.min(c.shape.distance(p) * c.inv_lipschitz);
             }
         }
         best
@@ -247,6 +251,10 @@ impl<'a> Field<'a> {
 struct CullChild<'a> {
     min: Vec3A,
     max: Vec3A,
+    /// `1 / L` of this child alone: `min_i D_i/L_i` is a bound of the
+    /// union, so a twisted or displaced object slows the march only near
+    /// itself, not across the whole scene.
+    inv_lipschitz: f32,
     shape: &'a Shape,
 }
 
