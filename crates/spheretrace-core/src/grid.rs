@@ -188,7 +188,7 @@ impl Grid {
     /// use [`Grid::with_lipschitz`] to supply one computed elsewhere).
     pub fn new(dims: [usize; 3], bounds: Aabb, samples: Vec<f32>) -> Result<Grid, GridError> {
         let mut grid = Grid::unchecked_lipschitz(dims, bounds, samples)?;
-        grid.lipschitz = grid.lipschitz_estimate().trilinear.max(MIN_LIPSCHITZ);
+        grid.lipschitz = grid.lipschitz_trilinear().max(MIN_LIPSCHITZ);
         Ok(grid)
     }
 
@@ -406,6 +406,46 @@ impl Grid {
             }
         }
         LipschitzEstimate { samples, trilinear: trilinear.sqrt() }
+    }
+
+    /// The exact Lipschitz constant of the interpolant (the `trilinear`
+    /// figure of [`Grid::lipschitz_estimate`], bit for bit) by a faster
+    /// route: the corner gradient of a cell at sample `v` takes one edge
+    /// difference per axis, on the side of that cell, and every
+    /// combination of sides that stays in the grid is a cell, so the
+    /// largest corner gradient at `v` is `sqrt(Σ_axis max(|Δ⁻|, |Δ⁺|)² / h²)`.
+    pub fn lipschitz_trilinear(&self) -> f32 {
+        self.lipschitz_trilinear_slab(0..self.dims[2])
+    }
+
+    /// [`Grid::lipschitz_trilinear`] over the samples `k in z_samples`
+    /// (slabs covering `0..nz` combine by `max`, for parallel use).
+    pub fn lipschitz_trilinear_slab(&self, z_samples: Range<usize>) -> f32 {
+        let [nx, ny, nz] = self.dims;
+        let inv = self.spacing.recip();
+        let (sy, sz) = (nx, nx * ny);
+        let s = &self.samples;
+        let mut best = 0.0f32;
+        let end = z_samples.end.min(nz);
+        for k in z_samples.start.min(end)..end {
+            for j in 0..ny {
+                let row = self.index(0, j, k);
+                for i in 0..nx {
+                    let at = row + i;
+                    let v = s[at];
+                    let side = |lo: bool, hi: bool, stride: usize| {
+                        let m = if lo { (v - s[at - stride]).abs() } else { 0.0 };
+                        let p = if hi { (s[at + stride] - v).abs() } else { 0.0 };
+                        m.max(p)
+                    };
+                    let ex = side(i > 0, i + 1 < nx, 1) * inv.x;
+                    let ey = side(j > 0, j + 1 < ny, sy) * inv.y;
+                    let ez = side(k > 0, k + 1 < nz, sz) * inv.z;
+                    best = best.max(ex * ex + ey * ey + ez * ez);
+                }
+            }
+        }
+        best.sqrt()
     }
 
     /// The eight corner samples of cell `(i, j, k)`, indexed by
@@ -817,6 +857,7 @@ mod tests {
         assert!((grid.smooth_gradient(p) - g).length() < 1e-4);
         let e = grid.lipschitz_estimate();
         assert!((e.trilinear - g.length()).abs() < 1e-4, "{e:?}");
+        assert_eq!(grid.lipschitz_trilinear(), e.trilinear);
         // Pair slopes are projections of g on 13 lattice directions, so the
         // sample estimate can fall short of |g| (here by 11%).
         assert!(e.samples <= g.length() + 1e-5 && e.samples >= g.length() / 3f32.sqrt(), "{e:?}");

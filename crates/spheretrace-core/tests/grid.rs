@@ -117,6 +117,12 @@ fn lipschitz_figures() {
     assert!(e.samples <= 1.0 + 1e-4 && e.samples > 0.95, "{e:?}");
     assert!(e.trilinear >= e.samples && e.trilinear <= 3f32.sqrt() * e.samples + 1e-4, "{e:?}");
     assert_eq!(grid.lipschitz(), e.trilinear);
+    // The fast per-sample route gives the same number, on any field.
+    let mut rng = Rng::new(21);
+    let noisy = Grid::from_fn([9, 7, 11], cube(1.0), |_| rng.range(-1.0, 1.0)).unwrap();
+    assert_eq!(noisy.lipschitz_trilinear(), noisy.lipschitz_estimate().trilinear);
+    let slabs = (0..11).map(|k| noisy.lipschitz_trilinear_slab(k..k + 1)).fold(0.0, f32::max);
+    assert_eq!(slabs, noisy.lipschitz_trilinear());
     // Slabs combine to the whole.
     let slabs = (0..32).map(|k| grid.lipschitz_estimate_slab(k..k + 1)).fold(e, |a, b| a.max(b));
     assert_eq!(slabs, e);

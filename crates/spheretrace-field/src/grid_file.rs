@@ -143,15 +143,21 @@ pub fn lipschitz_parallel(grid: &Grid) -> LipschitzEstimate {
         .reduce(|| LipschitzEstimate::ZERO, LipschitzEstimate::max)
 }
 
+/// The exact Lipschitz constant of the grid's interpolant
+/// (`Grid::lipschitz_trilinear`), in parallel over z slabs.
+pub fn lipschitz_trilinear_parallel(grid: &Grid) -> f32 {
+    (0..grid.dims()[2]).into_par_iter().map(|k| grid.lipschitz_trilinear_slab(k..k + 1)).reduce(|| 0.0, f32::max)
+}
+
 /// Builds a grid from samples, with its Lipschitz constant computed in
-/// parallel.
+/// parallel (the same value as `Grid::new`).
 pub fn grid_from_samples(
     dims: [usize; 3],
     bounds: Aabb,
     samples: Vec<f32>,
 ) -> Result<Grid, spheretrace_core::GridError> {
     let grid = Grid::new_with_lipschitz(dims, bounds, samples, 1.0)?;
-    let l = lipschitz_parallel(&grid).trilinear.max(spheretrace_core::grid::MIN_LIPSCHITZ);
+    let l = lipschitz_trilinear_parallel(&grid).max(spheretrace_core::grid::MIN_LIPSCHITZ);
     grid.with_lipschitz(l)
 }
 

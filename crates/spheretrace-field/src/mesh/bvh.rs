@@ -38,7 +38,7 @@ struct Node {
     area_normal: Vec3,
     /// Area-weighted centroid.
     centre: Vec3,
-    /// Upper bound of the distance from `centre` to any vertex.
+    /// The largest distance from `centre` to a vertex of the node.
     radius: f32,
     /// Total area.
     area: f32,
@@ -202,7 +202,10 @@ fn build(nodes: &mut Vec<Node>, tris: &mut [Tri], offset: usize, at: usize) {
     let (l, r) = (nodes[left], nodes[left + 1]);
     let area = l.area + r.area;
     let centre = if area > 0.0 { (l.centre * l.area + r.centre * r.area) / area } else { 0.5 * (min + max) };
-    let radius = ((l.centre - centre).length() + l.radius).max((r.centre - centre).length() + r.radius);
+    // The exact radius (not the children's bound, which grows up the tree
+    // and would open far more nodes): O(n) per level, O(n log n) in all.
+    let radius =
+        tris.iter().flat_map(|t| [t.a, t.b, t.c]).map(|v| (v - centre).length_squared()).fold(0.0f32, f32::max).sqrt();
     let n = &mut nodes[at];
     n.first = left as u32;
     n.count = 0;

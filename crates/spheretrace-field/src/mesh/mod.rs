@@ -10,6 +10,30 @@
 //! [`MeshSdf`] is the signed distance: the exact unsigned distance to the
 //! triangles through a BVH, with the sign from the generalised winding
 //! number, so meshes with small holes still have a correct inside.
+//!
+//! # Meshes in scenes: bake at load
+//! Scenes should bake a mesh to a grid once ([`mesh_to_grid`]) and render
+//! the grid, not evaluate [`MeshSdf`] per step. Measured with
+//! `cargo run --release -p spheretrace-field --example mesh_strategy`
+//! (160×160 depth images, 2 shared cores; depth error of the grid render
+//! against the direct one, relative to the object's size of 2):
+//!
+//! | mesh | triangles | direct render | grid 32³ bake + render, p99 err | 64³ | 128³ |
+//! |---|---|---|---|---|---|
+//! | icosphere | 20 480 | 2.2 s | 0.34 + 0.07 s, 5.2e-3 | 2.6 + 0.09 s, 1.4e-3 | 18 + 0.15 s, 3.7e-4 |
+//! | icosphere | 81 920 | 6.7 s | 0.67 + 0.07 s, 5.1e-3 | 4.8 + 0.08 s, 1.3e-3 | 35 + 0.09 s, 2.9e-4 |
+//! | torus | 65 536 | 5.8 s | 0.16 + 0.08 s, 1.3e-2 | 1.1 + 0.13 s, 3.1e-3 | 8.4 + 0.10 s, 8.7e-4 |
+//! | box | 3 072 | 3.2 s | 0.07 + 0.11 s, 1.4e-2 | 0.58 + 0.12 s, 8.6e-3 | 3.7 + 0.11 s, 1.1e-3 |
+//!
+//! A mesh evaluation costs 6–18 µs (nearest triangle plus winding number),
+//! a grid evaluation 0.1–0.3 µs, so a grid render is 20–70× faster. At
+//! equal quality (depth error below the pixel footprint, about 8e-3 of the
+//! size here, reached at 64³ on smooth meshes; the error falls 4× per
+//! doubling) bake plus render already wins at this tiny image size for
+//! most meshes, and the bake is paid once for every frame, light and
+//! pixel after it: a 1920×1080 frame evaluates about 80 times more points
+//! than these images. Sharp edges are rounded by about a cell, so boxes
+//! need a finer grid (silhouette pixels differ at 64³).
 
 mod bvh;
 mod sdf;
