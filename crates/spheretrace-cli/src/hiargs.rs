@@ -9,7 +9,9 @@ use anyhow::{bail, Context, Result};
 use spheretrace_render::output::{self, ImageFormat};
 use spheretrace_render::{Aov, RenderOptions, Scene};
 
-use crate::lowargs::{BenchArgs, CheckArgs, Command, EvalArgs, ImageArgs, LowArgs, RenderArgs};
+use crate::lowargs::{
+    BakeArgs, BenchArgs, CheckArgs, Command, EvalArgs, GridArgs, ImageArgs, ImportArgs, LowArgs, RenderArgs,
+};
 use crate::scene_arg::load_scene;
 
 /// The largest image width or height.
@@ -35,7 +37,31 @@ pub enum HiArgs {
     Bench(BenchJob),
     Eval(EvalJob),
     Check(CheckJob),
+    Bake(BakeJob),
+    Import(ImportJob),
 }
+
+/// `spheretrace bake`.
+pub struct BakeJob {
+    pub scene_name: String,
+    pub scene: Scene,
+    pub output: PathBuf,
+    pub options: spheretrace_field::BakeOptions,
+    pub quiet: bool,
+}
+
+/// `spheretrace import`.
+pub struct ImportJob {
+    pub mesh: PathBuf,
+    pub output: PathBuf,
+    pub resolution: usize,
+    pub padding: f32,
+    pub limits: spheretrace_field::Limits,
+    pub quiet: bool,
+}
+
+/// The largest `--resolution` of `bake` and `import`.
+pub const MAX_RESOLUTION: usize = 4096;
 
 /// `spheretrace eval`.
 pub struct EvalJob {
@@ -90,6 +116,8 @@ impl HiArgs {
             Command::Bench(args) => Ok(HiArgs::Bench(BenchJob::from_args(args)?)),
             Command::Eval(args) => Ok(HiArgs::Eval(EvalJob::from_args(args)?)),
             Command::Check(args) => Ok(HiArgs::Check(CheckJob::from_args(args)?)),
+            Command::Bake(args) => Ok(HiArgs::Bake(BakeJob::from_args(args)?)),
+            Command::Import(args) => Ok(HiArgs::Import(ImportJob::from_args(args)?)),
         }
     }
 }
@@ -173,6 +201,71 @@ impl CheckJob {
     fn from_args(args: CheckArgs) -> Result<CheckJob> {
         let scene = load_scene(&args.scene, &args.params.set)?;
         Ok(CheckJob { scene_name: args.scene, scene })
+    }
+}
+
+/// Checks `--resolution`, `--max-samples` and that OUTPUT is a writable `.npy`.
+fn grid_args(grid: &GridArgs, output: &Path) -> Result<spheretrace_field::Limits> {
+    if !(2..=MAX_RESOLUTION).contains(&grid.resolution) {
+        bail!("invalid --resolution {}: must be in 2..={MAX_RESOLUTION}", grid.resolution);
+    }
+    let mut limits = spheretrace_field::Limits::default();
+    if let Some(n) = grid.max_samples {
+        if n < 8 {
+            bail!("invalid --max-samples {n}: must be at least 8");
+        }
+        limits.max_samples = n;
+    }
+    if output.extension().is_none_or(|e| !e.eq_ignore_ascii_case("npy")) {
+        bail!("invalid --output {}: grids are written as .npy files", output.display());
+    }
+    output::check_writable(output)?;
+    Ok(limits)
+}
+
+/// Parses `xmin,ymin,zmin,xmax,ymax,zmax`.
+pub fn parse_bounds(spec: &str) -> Result<spheretrace_core::Aabb> {
+    let v: Vec<f32> =
+        spec.split(',').map(|x| x.trim().parse::<f32>()).collect::<std::result::Result<_, _>>().map_err(|_| {
+            anyhow::anyhow!("invalid --bounds '{spec}': expected six numbers xmin,ymin,zmin,xmax,ymax,zmax")
+        })?;
+    if v.len() != 6 || v.iter().any(|x| !x.is_finite()) {
+        bail!("invalid --bounds '{spec}': expected six finite numbers xmin,ymin,zmin,xmax,ymax,zmax");
+    }
+    let (min, max) = (glam::Vec3::new(v[0], v[1], v[2]), glam::Vec3::new(v[3], v[4], v[5]));
+    if min.cmpge(max).any() {
+        bail!("invalid --bounds '{spec}': each minimum must be below its maximum");
+    }
+    Ok(spheretrace_core::Aabb::new(min, max))
+}
+
+impl BakeJob {
+    fn from_args(args: BakeArgs) -> Result<BakeJob> {
+        let limits = grid_args(&args.grid, &args.output)?;
+        let bounds = args.bounds.as_deref().map(parse_bounds).transpose()?;
+        let scene = load_scene(&args.scene, &args.params.set)?;
+        let options = spheretrace_field::BakeOptions { bounds, resolution: args.grid.resolution, limits };
+        Ok(BakeJob { scene_name: args.scene, scene, output: args.output, options, quiet: args.grid.quiet })
+    }
+}
+
+impl ImportJob {
+    fn from_args(args: ImportArgs) -> Result<ImportJob> {
+        let limits = grid_args(&args.grid, &args.output)?;
+        if !args.mesh.is_file() {
+            bail!("mesh {}: no such file", args.mesh.display());
+        }
+        if !(0.0..=10.0).contains(&args.padding) {
+            bail!("invalid --padding {}: must be in 0..=10", args.padding);
+        }
+        Ok(ImportJob {
+            mesh: args.mesh,
+            output: args.output,
+            resolution: args.grid.resolution,
+            padding: args.padding,
+            limits,
+            quiet: args.grid.quiet,
+        })
     }
 }
 

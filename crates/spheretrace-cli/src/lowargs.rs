@@ -65,6 +65,18 @@ pub enum Command {
         bound and exactness, with warnings for operations that make the field a bound or slow \
         down marching. Exits non-zero only if the scene cannot be loaded.")]
     Check(CheckArgs),
+    /// Bake a scene's distance field into a sampled 3D grid (.npy + .json sidecar).
+    #[command(long_about = "Bake a scene's distance field into a sampled 3D grid: a float32 .npy \
+        array indexed [z][y][x] (x fastest) with samples on the cell corners, plus a JSON \
+        sidecar FILE.npy.json with the bounds, resolution, source and Lipschitz estimate. \
+        Load it in scenes with grid(\"FILE.npy\").")]
+    Bake(BakeArgs),
+    /// Turn a triangle mesh (.obj, .stl) into a signed distance grid (.npy + .json sidecar).
+    #[command(long_about = "Turn a triangle mesh (.obj or .stl) into a signed distance grid: the \
+        exact distance to the triangles (through a BVH), signed by the generalised winding number \
+        so that slightly open meshes still work. Degenerate and non-finite triangles are dropped \
+        and reported.")]
+    Import(ImportArgs),
     /// Time repeated renders of a scene (no file is written).
     #[command(long_about = "Render a scene several times and print the median time, primary rays \
         per second, mean sphere-tracing steps per primary ray and distance-field evaluations \
@@ -144,6 +156,61 @@ pub struct CheckArgs {
 
     #[command(flatten)]
     pub params: ParamArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct BakeArgs {
+    /// The scene: a scene script (FILE.rhai) or a built-in scene name.
+    #[arg(value_name = "SCENE")]
+    pub scene: String,
+
+    /// The grid file to write (.npy); its sidecar is FILE.npy.json.
+    #[arg(short = 'o', long = "output", value_name = "FILE.npy")]
+    pub output: PathBuf,
+
+    #[command(flatten)]
+    pub grid: GridArgs,
+
+    /// The box to sample [default: the shape's bounding box, padded by 10%].
+    #[arg(long, value_name = "XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX", allow_hyphen_values = true)]
+    pub bounds: Option<String>,
+
+    #[command(flatten)]
+    pub params: ParamArgs,
+}
+
+#[derive(Debug, Args)]
+pub struct ImportArgs {
+    /// The mesh: FILE.obj or FILE.stl.
+    #[arg(value_name = "MESH")]
+    pub mesh: PathBuf,
+
+    /// The grid file to write (.npy); its sidecar is FILE.npy.json.
+    #[arg(short = 'o', long = "output", value_name = "FILE.npy")]
+    pub output: PathBuf,
+
+    #[command(flatten)]
+    pub grid: GridArgs,
+
+    /// Padding around the mesh's bounding box, as a fraction of its largest extent.
+    #[arg(long, value_name = "F", default_value_t = 0.1)]
+    pub padding: f32,
+}
+
+/// Grid size options of `bake` and `import`.
+#[derive(Debug, Args)]
+pub struct GridArgs {
+    /// Samples along the longest axis (2..=4096); the other axes get the same spacing.
+    #[arg(long, value_name = "N")]
+    pub resolution: usize,
+
+    /// The most samples a grid may have [default: 2·512³ = 268435456, 1 GiB of float32].
+    #[arg(long, value_name = "N")]
+    pub max_samples: Option<usize>,
+
+    /// Print no progress bar and no summary.
+    #[arg(short, long)]
+    pub quiet: bool,
 }
 
 #[derive(Debug, Args)]

@@ -7,6 +7,7 @@
 //! error chain, with a non-zero exit code: 2 for a bad command line, 1 for
 //! a failure while running.
 
+mod bake_cmd;
 mod bench_cmd;
 mod eval_cmd;
 mod hiargs;
@@ -63,6 +64,8 @@ fn run(hi: HiArgs) -> anyhow::Result<()> {
             Ok(out.flush()?)
         }
         HiArgs::Eval(job) => eval_cmd::run(&job),
+        HiArgs::Bake(job) => bake_cmd::bake(&job),
+        HiArgs::Import(job) => bake_cmd::import(&job),
         HiArgs::Check(job) => {
             let report = spheretrace_scene::check(&job.scene);
             let mut out = io::stdout().lock();

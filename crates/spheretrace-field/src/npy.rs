@@ -380,12 +380,25 @@ pub(crate) fn atomic_write(
         Some(d) if !d.as_os_str().is_empty() => d,
         _ => Path::new("."),
     };
-    let mut tmp = tempfile::NamedTempFile::new_in(dir).map_err(io(path))?;
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let prefix = format!(".{name}.");
+    let mut builder = tempfile::Builder::new();
+    builder.prefix(&prefix).suffix(".tmp");
+    // tempfile creates owner-only files; a grid should get the usual
+    // permissions (0666 minus the umask), as `File::create` would give it.
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::PermissionsExt;
+        builder.permissions(std::fs::Permissions::from_mode(0o666));
+    }
+    let mut tmp = builder.tempfile_in(dir).map_err(io(path))?;
     {
         let mut w = BufWriter::with_capacity(1 << 20, tmp.as_file_mut());
         body(&mut w).map_err(io(path))?;
         w.flush().map_err(io(path))?;
     }
+    // Sync before the rename, so a crash cannot leave a renamed empty file.
+    tmp.as_file().sync_all().map_err(io(path))?;
     tmp.persist(path).map_err(|e| FieldError::Io { path: path.to_path_buf(), source: e.error })?;
     Ok(())
 }
