@@ -202,6 +202,7 @@ fn node_warnings(s: &Shape, path: &str, add: &mut impl FnMut(&str, String)) {
                 }
             }
         }
+        Node::Grid(g) => grid_warnings(g, path, add),
         Node::Chamfer { .. } => {
             add(path, "chamfer multiplies the Lipschitz bound by √2: steps are about 30% shorter".to_string());
         }
@@ -218,6 +219,39 @@ fn node_warnings(s: &Shape, path: &str, add: &mut impl FnMut(&str, String)) {
             add(path, format!("{what} of a child that is only a bound: the offset surface is not an exact offset"));
         }
         _ => {}
+    }
+}
+
+/// Above this slope between neighbouring samples a grid's values are not
+/// distances. A baked distance grid has a slope of at most 1 (its exact
+/// interpolant constant `L` is still up to √3 times that at kinks such as
+/// a medial axis, which is not worth a warning); a scaled or learned field
+/// can be far from it.
+const GRID_SLOPE_WARNING: f32 = 1.1;
+
+fn grid_warnings(g: &spheretrace_core::Grid, path: &str, add: &mut impl FnMut(&str, String)) {
+    let [nx, ny, nz] = g.dims();
+    let l = g.field_lipschitz();
+    let samples = spheretrace_field::grid_file::lipschitz_parallel(g).samples;
+    if samples > GRID_SLOPE_WARNING {
+        add(
+            path,
+            format!(
+                "{nx}×{ny}×{nz} grid whose samples change by up to {} per unit: not true distances (scaled, or from a network?); rays step by D / L with its Lipschitz constant L = {}, so they take about {}× as many steps near it",
+                num(samples),
+                num(l),
+                num(l)
+            ),
+        );
+    }
+    if g.boundary_min() < 0.0 {
+        add(
+            path,
+            format!(
+                "the solid of the {nx}×{ny}×{nz} grid touches its box (a boundary sample is {}): outside, the field extends it past the box and slows stepping; bake with padded bounds",
+                num(g.boundary_min())
+            ),
+        );
     }
 }
 

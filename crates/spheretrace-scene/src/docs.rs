@@ -108,8 +108,9 @@ fn keys_table(s: &mut String, spec: &MapSpec) {
 fn limits_section(s: &mut String) {
     let l = Limits::default();
     s.push_str("\n## Sandbox limits\n\n");
-    s.push_str("Scene files come from other people, so scripts cannot read or write files, reach the network or\n");
-    s.push_str("start processes (`import` and `eval` are disabled), and these limits (`Limits::default()`) end\n");
+    s.push_str("Scene files come from other people, so scripts cannot write files, read any but the grids and\n");
+    s.push_str("meshes inside the scene's folder, reach the network or start processes (`import` and `eval` are\n");
+    s.push_str("disabled), and these limits (`Limits::default()`) end\n");
     s.push_str("runaway scripts with an error that names the limit:\n\n");
     s.push_str("| limit | default | what |\n|---|---|---|\n");
     let rows: [(&str, String, &str); 11] = [

@@ -47,6 +47,9 @@ pub enum ErrorKind {
     NotAShape,
     /// A `--set` parameter problem: unparsable or never read by the script.
     Param,
+    /// A grid or mesh file could not be used: missing, malformed, too
+    /// large, or outside the scene's folder.
+    Asset,
     /// Any other runtime error, including the script's own `throw`.
     Runtime,
 }

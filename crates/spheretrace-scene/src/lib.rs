@@ -26,13 +26,17 @@
 //!
 //! Scene files come from other people, so scripts run in a sandbox: no
 //! files, network or processes, and bounded operations, time, call depth,
-//! data sizes and shape-tree size ([`Limits`]). Errors ([`SceneError`])
+//! data sizes and shape-tree size ([`Limits`]). The only files a script
+//! reads are the grids and meshes it names with `grid()` and `mesh()`,
+//! inside the scene's folder (see [`LoadOptions::allow_outside_paths`]).
+//! Errors ([`SceneError`])
 //! print the file, line and column with the offending line and a caret.
 //!
 //! The pipeline: [`load_file`]/[`load_str`] → (sandboxed Rhai engine with
 //! the registered builders) → [`spheretrace_render::Scene`]; [`check`]
 //! reports on a loaded scene; [`eval_points`] samples its field.
 
+mod assets;
 mod check;
 mod docs;
 mod error;
@@ -52,10 +56,13 @@ use rayon::prelude::*;
 use spheretrace_core::Shape;
 use spheretrace_render::Scene;
 
+pub use assets::{DEFAULT_MESH_RESOLUTION, MAX_MESH_RESOLUTION};
 pub use check::{check, CheckReport, Warning};
 pub use docs::reference_markdown;
 pub use error::{ErrorKind, SceneError};
 pub use scene_fns::default_lights;
+/// Size limits for grids read or baked by `grid()` and `mesh()`.
+pub use spheretrace_field::Limits as GridLimits;
 
 /// Sandbox limits. A value of 0 means "no limit" (do not use 0 for scripts
 /// from others), except for `max_call_depth`, where 0 forbids calls to
@@ -121,10 +128,18 @@ pub struct LoadOptions {
     /// script. A name the script never reads is an error.
     pub params: Vec<(String, String)>,
     pub limits: Limits,
-    /// The folder scene-relative files resolve against. [`load_file`]
-    /// uses the file's folder when this is `None`. No script function
-    /// reads files yet; grids and meshes will, inside this folder only.
+    /// The folder scene-relative files (`grid("field.npy")`,
+    /// `mesh("model.obj")`) resolve against. [`load_file`] uses the file's
+    /// folder when this is `None`; a scene loaded from a string with no
+    /// folder reads no files.
     pub base_dir: Option<PathBuf>,
+    /// Lets `grid()` and `mesh()` read files outside `base_dir` (absolute
+    /// names, `..`, symbolic links leading out). Off by default: scene
+    /// files come from other people.
+    pub allow_outside_paths: bool,
+    /// The largest grid `grid()` may load and `mesh()` may bake, in
+    /// samples (default [`spheretrace_field::DEFAULT_MAX_SAMPLES`], 2·512³).
+    pub grid_limits: GridLimits,
     /// Receives `print`/`debug` output; `None` writes it to stderr
     /// (never stdout, which may carry image data).
     pub print: Option<PrintFn>,
@@ -136,6 +151,8 @@ impl std::fmt::Debug for LoadOptions {
             .field("params", &self.params)
             .field("limits", &self.limits)
             .field("base_dir", &self.base_dir)
+            .field("allow_outside_paths", &self.allow_outside_paths)
+            .field("grid_limits", &self.grid_limits)
             .field("print", &self.print.as_ref().map(|_| "<fn>"))
             .finish()
     }
@@ -188,6 +205,11 @@ pub struct Loaded {
     pub camera_set: bool,
     /// Whether the script added lights (otherwise [`default_lights`]).
     pub lights_set: bool,
+    /// Warnings raised while loading (what cleaning a mesh dropped), as
+    /// `file:line: warning: ...`. Each was also printed through
+    /// [`LoadOptions::print`] when raised, so callers of [`load_file`],
+    /// which returns only the scene, still show them.
+    pub warnings: Vec<String>,
 }
 
 /// Loads the scene script at `path`.

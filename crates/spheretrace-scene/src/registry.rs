@@ -364,7 +364,7 @@ impl Registry {
                         return Err(HostError::new(ErrorKind::Type, msg).into_rhai(pos));
                     }
                 };
-                let mut call = Call { entry, args, state: &state, inputs: Vec::new() };
+                let mut call = Call { entry, args, state: &state, inputs: Vec::new(), pos };
                 (entry.body)(&mut call).map_err(|e| e.into_rhai(pos))
             });
         }
@@ -379,6 +379,8 @@ pub struct Call<'a, 'b> {
     state: &'a RefCell<State>,
     /// Shapes read so far, for the result's depth.
     inputs: Vec<ShapeValue>,
+    /// Where the call is in the script.
+    pub pos: rhai::Position,
 }
 
 impl Call<'_, '_> {
@@ -638,6 +640,7 @@ fn build() -> Registry {
     let mut b = Builder { entries: Vec::new() };
     scene_fns::declare(&mut b);
     primitives(&mut b);
+    files(&mut b);
     combinators(&mut b);
     transforms(&mut b);
     domain(&mut b);
@@ -780,6 +783,69 @@ fn primitives(b: &mut Builder) {
         let (r, l) = (c.nonneg(0)?, c.nonneg(1)?);
         c.finish(p::tri_prism(r, l))
     });
+}
+
+/// `grid` and `mesh`: shapes read from files in the scene's folder (see
+/// `assets.rs` for the sandbox, caching and warnings).
+fn files(b: &mut Builder) {
+    b.overload(
+        "grid",
+        &[("path", Ty::Str, "`.npy` float32 file indexed [z][y][x], samples on cell corners, with a sidecar `path.json`")],
+        "A sampled distance field read from a `.npy` file, with its bounds from the JSON sidecar next to it (`field.npy.json`, written by `spheretrace bake`). Trilinear inside its box, continued by an L-Lipschitz bound outside; the path is relative to the scene file and must stay inside its folder.",
+        |c| {
+            let name = c.string(0)?;
+            let g = c.state().assets.grid(&name, None)?;
+            c.finish(spheretrace_core::Shape::grid(g))
+        },
+    );
+    b.op("grid", |c| {
+        let name = c.string(0)?;
+        let (min, max) = (c.vec3(1)?, c.vec3(2)?);
+        let g = c.state().assets.grid(&name, Some((min, max)))?;
+        c.finish(spheretrace_core::Shape::grid(g))
+    });
+    let mesh_summary = "A triangle mesh (`.obj` or `.stl`) as a signed distance field, baked at load to a grid of 64 samples along the longest axis of its padded box (faster to render than the mesh itself at equal quality). Degenerate or NaN triangles are dropped with a warning; the sign comes from the generalised winding number, so small holes are tolerated. The path is relative to the scene file and must stay inside its folder.";
+    b.extra(
+        "mesh",
+        Group::Primitive,
+        false,
+        &[("path", Ty::Str, "`.obj` or `.stl` file")],
+        "shape",
+        mesh_summary,
+        |c| mesh(c, crate::assets::DEFAULT_MESH_RESOLUTION),
+    );
+    b.extra(
+        "mesh",
+        Group::Primitive,
+        false,
+        &[
+            ("path", Ty::Str, "`.obj` or `.stl` file"),
+            (
+                "resolution",
+                Ty::Int,
+                "grid samples along the longest axis (default 64); sharp edges round off by about a cell",
+            ),
+        ],
+        "shape",
+        "A mesh baked at the given resolution: the error falls about 4× per doubling, the bake time grows 8×.",
+        |c| {
+            let r = c.int(1)?;
+            if !(2..=crate::assets::MAX_MESH_RESOLUTION).contains(&r) {
+                return Err(c.value_err(1, format!("must be in 2..={}, got {r}", crate::assets::MAX_MESH_RESOLUTION)));
+            }
+            mesh(c, r as usize)
+        },
+    );
+}
+
+fn mesh(c: &mut Call, resolution: usize) -> Result<Dynamic, HostError> {
+    let name = c.string(0)?;
+    let line = c.pos.line();
+    let (g, warning) = c.state().assets.mesh(&name, resolution)?;
+    if let Some(w) = warning {
+        c.state().assets.warn(line, &w);
+    }
+    c.finish(spheretrace_core::Shape::grid(g))
 }
 
 fn combinators(b: &mut Builder) {
@@ -1184,8 +1250,7 @@ mod tests {
     use super::*;
 
     /// Catalogue items with no script function yet, and why.
-    const NOT_SCRIPTED: &[(&str, &str)] =
-        &[("grid", "reads a .npy file: needs the base_dir file sandbox of a later issue")];
+    const NOT_SCRIPTED: &[(&str, &str)] = &[];
 
     #[test]
     fn every_catalogue_item_is_registered_with_its_parameters() {

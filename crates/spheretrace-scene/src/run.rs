@@ -16,12 +16,13 @@
 use std::cell::{Cell, RefCell};
 use std::rc::Rc;
 use std::sync::Arc;
-use std::time::Instant;
+use std::time::{Duration, Instant};
 
 use rhai::{Dynamic, Engine, EvalAltResult};
 use spheretrace_core::Shape;
 use spheretrace_render::Scene;
 
+use crate::assets::Assets;
 use crate::error::{ErrorContext, ErrorKind, SceneError};
 use crate::registry::registry;
 use crate::scene_fns::default_lights;
@@ -65,7 +66,9 @@ pub(crate) fn load(source: &str, name: &str, opts: &LoadOptions) -> Result<Loade
     })
 }
 
-fn engine(limits: &Limits, print: Option<crate::PrintFn>, name: &str) -> Engine {
+/// The sandboxed engine. `paused` is time spent reading files, which the
+/// time limit does not count.
+fn engine(limits: &Limits, out: crate::PrintFn, name: &str, paused: Rc<Cell<Duration>>) -> Engine {
     let mut engine = Engine::new();
     engine.set_max_operations(limits.max_operations);
     engine.set_max_call_levels(limits.max_call_depth);
@@ -80,7 +83,6 @@ fn engine(limits: &Limits, print: Option<crate::PrintFn>, name: &str) -> Engine 
     engine.set_strict_variables(true);
     engine.set_fail_on_invalid_map_property(true);
 
-    let out: crate::PrintFn = print.unwrap_or_else(|| Arc::new(|line: &str| eprintln!("{line}")));
     let (o1, o2) = (out.clone(), out);
     let (n1, n2) = (name.to_string(), name.to_string());
     engine.on_print(move |text| o1(&format!("{n1}: {text}")));
@@ -112,7 +114,7 @@ fn engine(limits: &Limits, print: Option<crate::PrintFn>, name: &str) -> Engine 
     engine.on_progress(move |ops| {
         // Reading the clock every operation would cost more than the
         // operation; every 1024th is plenty for a limit in seconds.
-        if ops % 1024 == 0 && !time_limit.is_zero() && start.elapsed() > time_limit {
+        if ops % 1024 == 0 && !time_limit.is_zero() && start.elapsed().saturating_sub(paused.get()) > time_limit {
             Some(Dynamic::UNIT)
         } else {
             None
@@ -167,8 +169,12 @@ fn add_sizes(
 
 fn run(source: &str, name: &str, opts: &LoadOptions) -> Result<Loaded, SceneError> {
     let reg = registry();
-    let state = Rc::new(RefCell::new(State::new(opts.limits.clone(), opts.params.clone())));
-    let mut engine = engine(&opts.limits, opts.print.clone(), name);
+    let out: crate::PrintFn = opts.print.clone().unwrap_or_else(|| Arc::new(|line: &str| eprintln!("{line}")));
+    let paused = Rc::new(Cell::new(Duration::ZERO));
+    let mut st = State::new(opts.limits.clone(), opts.params.clone());
+    st.assets = Assets::new(opts, name, out.clone(), paused.clone());
+    let state = Rc::new(RefCell::new(st));
+    let mut engine = engine(&opts.limits, out, name, paused);
     reg.register(&mut engine, state.clone());
 
     let mut ctx = ErrorContext { file: name, source, limits: &opts.limits, registry: reg, script_fns: Vec::new() };
@@ -211,7 +217,7 @@ fn run(source: &str, name: &str, opts: &LoadOptions) -> Result<Loaded, SceneErro
         lights: if lights_set { st.lights } else { default_lights() },
         settings: st.settings,
     };
-    Ok(Loaded { scene, params: st.read, camera_set, lights_set })
+    Ok(Loaded { scene, params: st.read, camera_set, lights_set, warnings: st.assets.warnings })
 }
 
 /// The shape to render: the final value, which must be a shape (or an

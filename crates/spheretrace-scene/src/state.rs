@@ -4,6 +4,7 @@
 use spheretrace_core::Shape;
 use spheretrace_render::{Camera, Light, Settings};
 
+use crate::assets::Assets;
 use crate::error::{ErrorKind, HostError};
 use crate::value::{result_depth, ShapeValue};
 use crate::{Limits, ParamInfo};
@@ -19,6 +20,8 @@ pub(crate) struct State {
     pub read: Vec<ParamInfo>,
     /// Nodes plus child links of every shape built so far.
     pub built: usize,
+    /// The files the script may read and has read.
+    pub assets: Assets,
 }
 
 impl State {
@@ -31,6 +34,7 @@ impl State {
             given,
             read: Vec::new(),
             built: 0,
+            assets: Assets::none(),
         }
     }
 
