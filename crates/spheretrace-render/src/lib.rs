@@ -22,6 +22,7 @@
 //! ```
 
 pub mod camera;
+pub mod font;
 pub mod frame;
 pub mod march;
 pub mod output;

@@ -29,7 +29,11 @@
 //!   as normal maps are); misses (n = 0) black.
 //! - steps: the viridis colour map (dark purple → teal → yellow) of
 //!   `steps / max_steps`, where `max_steps` is the largest step count in the
-//!   frame; piecewise linear through nine viridis samples.
+//!   frame; piecewise linear through nine viridis samples. Images at least
+//!   [`STEPS_BAR_MIN_WIDTH`] wide get a colour bar below the heatmap with
+//!   the step scale (ticks labelled in steps), so the PNG is
+//!   [`steps_bar_height`] rows taller than the frame
+//!   ([`visualize_steps_with_bar`]).
 //! - position: each axis scaled to 0..1 between the 1st and 99th
 //!   percentiles of the hit positions on that axis (so that a far ground
 //!   plane does not flatten everything else), clamped, stored directly;
@@ -270,6 +274,108 @@ pub fn visualize_aov(frame: &Frame, aov: Aov) -> Vec<u8> {
     out
 }
 
+/// The narrowest steps heatmap that gets a colour bar: below this there is
+/// no room for the tick labels.
+pub const STEPS_BAR_MIN_WIDTH: u32 = 64;
+
+/// The rows added below a steps heatmap `width` pixels wide for its colour
+/// bar: 0 below [`STEPS_BAR_MIN_WIDTH`]; the bar and its labels are drawn
+/// at twice the size from 480 pixels on.
+pub fn steps_bar_height(width: u32) -> u32 {
+    match width {
+        w if w < STEPS_BAR_MIN_WIDTH => 0,
+        w if w < 480 => STEPS_BAR_ROWS,
+        _ => 2 * STEPS_BAR_ROWS,
+    }
+}
+
+/// Rows of the colour bar strip at scale 1: 4 margin, 8 bar, 3 tick, 7
+/// label, 4 margin.
+const STEPS_BAR_ROWS: u32 = 26;
+/// Background of the colour bar strip.
+const BAR_BACKGROUND: [u8; 3] = [24, 24, 28];
+/// Ticks and labels of the colour bar.
+const BAR_INK: [u8; 3] = [230, 230, 230];
+
+/// The steps heatmap ([`visualize_aov`] of [`Aov::Steps`]) with its colour
+/// bar below: `(width, height, rgb)`, height being the frame's plus
+/// [`steps_bar_height`]. The bar runs from 0 steps (left) to the frame's
+/// largest step count (right) in the same colours as the heatmap, with
+/// ticks at round step counts labelled in steps.
+pub fn visualize_steps_with_bar(frame: &Frame) -> (u32, u32, Vec<u8>) {
+    let (w, h) = (frame.width, frame.height);
+    let mut rgb = visualize_aov(frame, Aov::Steps);
+    let bar = steps_bar_height(w);
+    if bar == 0 {
+        return (w, h, rgb);
+    }
+    let scale = bar / STEPS_BAR_ROWS;
+    let max = frame.steps.iter().copied().max().unwrap_or(0);
+    let strip = (w * bar) as usize;
+    rgb.reserve(strip * 3);
+    for _ in 0..strip {
+        rgb.extend(BAR_BACKGROUND);
+    }
+    let mut put = |x: u32, y: u32, c: [u8; 3]| {
+        if x < w && y < h + bar {
+            let i = ((y * w + x) * 3) as usize;
+            rgb[i..i + 3].copy_from_slice(&c);
+        }
+    };
+    // The gradient: pixel column x of the bar shows step count
+    // x0..=x1 mapped linearly onto 0..=max.
+    let margin = 8 * scale;
+    let (x0, x1) = (margin, w - 1 - margin);
+    let top = h + 4 * scale;
+    for x in x0..=x1 {
+        let t = (x - x0) as f32 / (x1 - x0) as f32;
+        for y in top..top + 8 * scale {
+            put(x, y, viridis(t));
+        }
+    }
+    // Ticks at multiples of a round step, as many as the labels allow.
+    let label_width = |v: u32| crate::font::text_size(&v.to_string()).0 * scale;
+    let room = (x1 - x0) as f32 / (label_width(max.max(1)) + 6 * scale) as f32;
+    let step = nice_step(max.max(1) as f32 / room.max(1.0)).max(1.0) as u32;
+    let tick_x = |v: u32| x0 + ((x1 - x0) as f32 * v as f32 / max.max(1) as f32).round() as u32;
+    let mut ticks: Vec<u32> = (0..=max).step_by(step as usize).collect();
+    // The largest count is always labelled; drop a round tick too close to it.
+    if ticks.last() != Some(&max) {
+        if let Some(&last) = ticks.last() {
+            if tick_x(max) - tick_x(last) < label_width(max) + label_width(last) / 2 + 4 * scale {
+                ticks.pop();
+            }
+        }
+        ticks.push(max);
+    }
+    for v in ticks {
+        let x = tick_x(v);
+        for y in top + 8 * scale..top + 11 * scale {
+            for dx in 0..scale {
+                put(x + dx, y, BAR_INK);
+            }
+        }
+        let text = v.to_string();
+        let lw = label_width(v);
+        let lx = x.saturating_sub(lw / 2).clamp(x0.saturating_sub(margin / 2), (w - lw).min(w));
+        let ly = top + 12 * scale;
+        crate::font::for_each_pixel(&text, |gx, gy| {
+            for sy in 0..scale {
+                for sx in 0..scale {
+                    put(lx + gx * scale + sx, ly + gy * scale + sy, BAR_INK);
+                }
+            }
+        });
+    }
+    (w, h + bar, rgb)
+}
+
+/// The smallest of 1, 2 or 5 times a power of ten that is at least `x`.
+fn nice_step(x: f32) -> f32 {
+    let p = 10f32.powf(x.max(1e-6).log10().floor());
+    [1.0, 2.0, 5.0, 10.0].into_iter().map(|m| m * p).find(|s| *s >= x).unwrap_or(10.0 * p)
+}
+
 /// The `p`-quantile (0..=1, nearest rank) of `values`, which it reorders;
 /// 0 for no values.
 fn percentile(values: &mut [f32], p: f32) -> f32 {
@@ -325,6 +431,10 @@ pub fn write_aov(path: &Path, frame: &Frame, aov: Aov) -> Result<(), OutputError
     };
     let (w, h) = check_frame(path, frame, aov.name(), len)?;
     match format {
+        ImageFormat::Png if aov == Aov::Steps => {
+            let (w, h, rgb) = visualize_steps_with_bar(frame);
+            write_rgb8_png(path, w as usize, h as usize, &rgb)
+        }
         ImageFormat::Png => write_rgb8_png(path, w, h, &visualize_aov(frame, aov)),
         ImageFormat::Npy => write_npy(path, w, h, aov.channels(), &frame.aov_f32(aov)),
         ImageFormat::Exr => {
@@ -502,6 +612,45 @@ mod tests {
         assert_eq!(viridis(0.5), VIRIDIS[4]);
         assert_eq!(viridis(f32::NAN), VIRIDIS[0]);
         assert_eq!(viridis(2.0), VIRIDIS[8]);
+    }
+
+    fn steps_frame(w: u32, h: u32, steps: impl Fn(usize) -> u32) -> Frame {
+        let n = (w * h) as usize;
+        Frame {
+            width: w,
+            height: h,
+            color: vec![Vec3::ZERO; n],
+            depth: vec![f32::INFINITY; n],
+            normal: vec![Vec3::ZERO; n],
+            steps: (0..n).map(steps).collect(),
+            position: vec![Vec3::INFINITY; n],
+            material: vec![Vec3::ZERO; n],
+        }
+    }
+
+    #[test]
+    fn steps_colour_bar() {
+        let (w, h) = (200u32, 20u32);
+        let frame = steps_frame(w, h, |i| (i % w as usize) as u32);
+        let (bw, bh, rgb) = visualize_steps_with_bar(&frame);
+        assert_eq!((bw, bh), (w, h + steps_bar_height(w)));
+        assert_eq!(rgb.len(), (bw * bh * 3) as usize);
+        assert_eq!(&rgb[..(w * h * 3) as usize], visualize_aov(&frame, Aov::Steps).as_slice());
+        // The middle row of the bar is the viridis ramp from 0 to max.
+        let y = h + 8;
+        let px = |x: u32| &rgb[((y * w + x) * 3) as usize..((y * w + x) * 3 + 3) as usize];
+        assert_eq!(px(8), viridis(0.0));
+        assert_eq!(px(w - 9), viridis(1.0));
+        assert_eq!(px(w / 2), viridis((w / 2 - 8) as f32 / (w - 17) as f32));
+        // Labels are drawn in the label row.
+        let label_row = (h + 16..h + 23).any(|y| (0..w).any(|x| rgb[((y * w + x) * 3) as usize] == BAR_INK[0]));
+        assert!(label_row);
+        // Narrow images are left as they were.
+        let narrow = steps_frame(32, 8, |_| 1);
+        assert_eq!(visualize_steps_with_bar(&narrow).1, 8);
+        assert_eq!(nice_step(3.0), 5.0);
+        assert_eq!(nice_step(12.0), 20.0);
+        assert_eq!(nice_step(1.0), 1.0);
     }
 
     #[test]
