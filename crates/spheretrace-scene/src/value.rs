@@ -130,9 +130,10 @@ pub fn node_name(node: &Node) -> &'static str {
         Node::Round { .. } => "round",
         Node::Onion { .. } => "onion",
         Node::Displace { .. } => "displace",
+        Node::Grid(_) => "grid",
         // Not `Node::Material` here: a wildcard arm keeps this compiling
-        // while the core grows node kinds (sampled grids, meshes), and a
-        // wildcard after every variant would be an unreachable pattern.
+        // while the core grows node kinds, and a wildcard after every
+        // variant would be an unreachable pattern.
         _ if matches!(node, Node::Material { .. }) => "material",
         _ => "node",
     }

@@ -79,7 +79,8 @@ fn csg_is_sphere_and_box_minus_three_cylinders() {
 
 #[test]
 fn feature_examples_use_their_features() {
-    let cases: [(&str, &NodeTest); 6] = [
+    let cases: [(&str, &NodeTest); 7] = [
+        ("offline", &|n| matches!(n, Node::Grid(_))),
         ("smooth_blends", &|n| matches!(n, Node::Smooth { .. })),
         ("twist_bend", &|n| matches!(n, Node::Twist { .. })),
         ("repetition", &|n| matches!(n, Node::Repeat { .. })),

@@ -165,9 +165,17 @@ fn other_cases() -> Vec<(&'static str, &'static str)> {
     ]
 }
 
+/// Functions that read files, exercised with files in `tests/assets.rs`.
+const FILE_FUNCTIONS: &[&str] = &["grid(path)", "grid(path, min, max)", "mesh(path)", "mesh(path, resolution)"];
+
 #[test]
 fn every_registered_function_is_exercised() {
-    let covered: BTreeSet<&str> = shape_cases().iter().map(|c| c.0).chain(other_cases().iter().map(|c| c.0)).collect();
+    let covered: BTreeSet<&str> = shape_cases()
+        .iter()
+        .map(|c| c.0)
+        .chain(other_cases().iter().map(|c| c.0))
+        .chain(FILE_FUNCTIONS.iter().copied())
+        .collect();
     let registered: BTreeSet<String> = signatures().into_iter().collect();
     let registered: BTreeSet<&str> = registered.iter().map(String::as_str).collect();
     let missing: Vec<_> = registered.difference(&covered).collect();
