@@ -39,6 +39,8 @@ pub enum HiArgs {
     Check(CheckJob),
     Bake(BakeJob),
     Import(ImportJob),
+    /// `spheretrace diagram` and `spheretrace slice`.
+    Diagram(crate::diagram_cmd::DiagramJob),
 }
 
 /// `spheretrace bake`.
@@ -118,6 +120,8 @@ impl HiArgs {
             Command::Check(args) => Ok(HiArgs::Check(CheckJob::from_args(args)?)),
             Command::Bake(args) => Ok(HiArgs::Bake(BakeJob::from_args(args)?)),
             Command::Import(args) => Ok(HiArgs::Import(ImportJob::from_args(args)?)),
+            Command::Diagram(args) => Ok(HiArgs::Diagram(crate::diagram_cmd::DiagramJob::from_diagram_args(args)?)),
+            Command::Slice(args) => Ok(HiArgs::Diagram(crate::diagram_cmd::DiagramJob::from_slice_args(args)?)),
         }
     }
 }

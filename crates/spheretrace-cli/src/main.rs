@@ -9,6 +9,7 @@
 
 mod bake_cmd;
 mod bench_cmd;
+mod diagram_cmd;
 mod eval_cmd;
 mod hiargs;
 mod lowargs;
@@ -66,6 +67,11 @@ fn run(hi: HiArgs) -> anyhow::Result<()> {
         HiArgs::Eval(job) => eval_cmd::run(&job),
         HiArgs::Bake(job) => bake_cmd::bake(&job),
         HiArgs::Import(job) => bake_cmd::import(&job),
+        HiArgs::Diagram(job) => {
+            let mut out = io::stdout().lock();
+            diagram_cmd::run(&job, &mut out)?;
+            Ok(out.flush()?)
+        }
         HiArgs::Check(job) => {
             let report = spheretrace_scene::check(&job.scene);
             let mut out = io::stdout().lock();

@@ -86,6 +86,7 @@ const INK: Color = Color::rgb(25, 25, 30);
 const HIT: Color = Color::rgb(26, 150, 65);
 const MISS: Color = Color::rgb(215, 25, 28);
 const LIMIT: Color = Color::rgb(240, 140, 0);
+const CIRCLE: Color = Color([60, 30, 130, 220]);
 const HALO: Color = Color([255, 255, 255, 200]);
 
 /// The world-to-pixel mapping of the plot.
@@ -115,9 +116,10 @@ pub fn diagram(shape: &Shape, opts: &DiagramOptions) -> Result<Figure, VizError>
 
     // Layout: tick labels left and below, the colour bar right.
     let (w, h) = (opts.width as f32, opts.height as f32);
-    let font = if w.min(h) >= 500.0 { 10.0 } else { 7.0 };
-    let (left, bottom, top) = (6.5 * font, 3.5 * font, 1.5 * font);
-    let right = if opts.colorbar { 9.0 * font } else { 2.0 * font };
+    // Text is drawn in a 5x7 bitmap font in PNGs: 7 or 14 pixels tall.
+    let font = if w.min(h) >= 400.0 { 14.0 } else { 7.0 };
+    let (left, bottom, top) = (4.5 * font, 2.6 * font, 2.0 * font);
+    let right = if opts.colorbar { 6.5 * font } else { 1.5 * font };
     let plot_area = [left, top, (w - left - right).max(8.0), (h - top - bottom).max(8.0)];
     let view =
         opts.view.unwrap_or_else(|| auto_view(shape, &opts.plane, &traces)).with_aspect(plot_area[2] / plot_area[3]);
@@ -147,7 +149,7 @@ pub fn diagram(shape: &Shape, opts: &DiagramOptions) -> Result<Figure, VizError>
             if level < lo || level > hi {
                 continue;
             }
-            let pen = Pen { color: INK.with_alpha(120), width: 0.8, dash: (k < 0).then_some((3.0, 2.5)) };
+            let pen = Pen { color: INK.with_alpha(90), width: 0.7, dash: (k < 0).then_some((3.0, 2.5)) };
             for line in slice.contour(level) {
                 fig.plot_item("iso", Shape2::Polyline { points: to_px(&line), pen })
                     .data
@@ -236,14 +238,14 @@ fn draw_trace(fig: &mut Figure, map: &Mapping, plane: &Plane, tr: &Trace, font: 
         let pen = Pen { color: INK, width: 1.2, dash: Some((5.0, 4.0)) };
         fig.plot_item("ray", Shape2::Polyline { points: vec![px(end), px(far)], pen });
     }
-    let circle_pen = Pen::solid(Color::rgb(40, 40, 60).with_alpha(200), 1.0);
+    let circle_pen = Pen::solid(CIRCLE, 1.3);
     for (k, s) in tr.steps.iter().enumerate() {
         let item = fig.plot_item(
             "step-circle",
             Shape2::Circle {
                 center: px(s.point),
                 radius: s.radius.abs() * map.scale,
-                fill: Some(Color::WHITE.with_alpha(40)),
+                fill: Some(Color([60, 30, 130, 22])),
                 pen: Some(circle_pen),
             },
         );
@@ -298,7 +300,7 @@ fn draw_trace(fig: &mut Figure, map: &Mapping, plane: &Plane, tr: &Trace, font: 
 fn draw_axes(fig: &mut Figure, map: &Mapping, plane: &Plane, font: f32) {
     let [x0, y0, pw, ph] = map.plot;
     fig.item("axis", Shape2::Rect { rect: map.plot, fill: None, pen: Some(Pen::solid(INK, 1.0)) });
-    let target = (pw.min(ph) / (8.0 * font)).max(2.0);
+    let target = (pw.min(ph) / (7.0 * font)).max(2.0);
     let step = nice_step(map.view.size().min_element() / target);
     let tick = |fig: &mut Figure, a: Vec2, b: Vec2| {
         fig.item("tick", Shape2::Polyline { points: vec![a, b], pen: Pen::solid(INK, 1.0) });
@@ -309,7 +311,7 @@ fn draw_axes(fig: &mut Figure, map: &Mapping, plane: &Plane, font: f32) {
         let u = k as f32 * step;
         let x = map.px(Vec2::new(u, 0.0)).x;
         tick(fig, Vec2::new(x, y0 + ph), Vec2::new(x, y0 + ph + 4.0));
-        let at = Vec2::new(x, y0 + ph + 6.0 + font);
+        let at = Vec2::new(x, y0 + ph + 7.0 + font);
         fig.item(
             "tick",
             Shape2::Text { at, text: tick_label(u, step), size: font, color: INK, anchor: Anchor::Middle, halo: None },
@@ -328,12 +330,12 @@ fn draw_axes(fig: &mut Figure, map: &Mapping, plane: &Plane, font: f32) {
         );
         k += 1;
     }
-    let at = Vec2::new(x0 + pw, y0 + ph + 2.0 * font + 10.0);
+    let at = Vec2::new(x0 + pw, y0 + ph + 2.2 * font + 4.0);
     fig.item(
         "axis",
         Shape2::Text { at, text: u_name.to_string(), size: font, color: INK, anchor: Anchor::End, halo: None },
     );
-    let at = Vec2::new(x0 - 7.0, y0 - 0.4 * font);
+    let at = Vec2::new(x0 - 7.0, y0 - 0.5 * font);
     fig.item(
         "axis",
         Shape2::Text { at, text: v_name.to_string(), size: font, color: INK, anchor: Anchor::End, halo: None },
@@ -342,7 +344,7 @@ fn draw_axes(fig: &mut Figure, map: &Mapping, plane: &Plane, font: f32) {
 
 fn draw_colorbar(fig: &mut Figure, map: &Mapping, lo: f32, hi: f32, range: f32, font: f32) {
     let [x0, y0, pw, ph] = map.plot;
-    let bar = [x0 + pw + 1.5 * font, y0, 1.6 * font, ph];
+    let bar = [x0 + pw + 1.0 * font, y0, 1.4 * font, ph];
     // One raster row a pixel, from +range at the top to -range at the bottom,
     // limited to the values that occur.
     let rows = ph.round().max(2.0) as u32;
@@ -367,7 +369,7 @@ fn draw_colorbar(fig: &mut Figure, map: &Mapping, lo: f32, hi: f32, range: f32, 
             "colorbar",
             Shape2::Polyline { points: vec![Vec2::new(x, y), Vec2::new(x + 4.0, y)], pen: Pen::solid(INK, 1.0) },
         );
-        let at = Vec2::new(x + 6.0, y + 0.5 * font);
+        let at = Vec2::new(x + 8.0, y + 0.5 * font);
         let text = tick_label(d, step);
         fig.item("colorbar", Shape2::Text { at, text, size: font, color: INK, anchor: Anchor::Start, halo: None });
     }
