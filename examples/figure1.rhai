@@ -1,6 +1,11 @@
-// Figure 1 of Hart's "Sphere tracing" paper: a sphere above a plane.
+// Figure 1 of Hart's "Sphere tracing" paper: a sphere above a plane. In
+// the z=0 slice it is the paper's 2D scene, a circle and a straight line;
+// `spheretrace diagram` traces one ray that hits the circle, drawing every
+// step with its unbounding circle of radius D/L (the first is limited by
+// the line, the next ones by the circle).
 //
 //     spheretrace render examples/figure1.rhai -o figure1.png
+//     spheretrace diagram examples/figure1.rhai -o figure1.svg --plane z=0 --ray=-3,1.5,0:1,-0.1,0
 
 camera(#{ eye: [0, 1.4, 5], target: [0, 0.9, 0], fov: 40 });
 sun(#{ direction: [-0.5, -1, -0.6], color: [1, 0.95, 0.85], intensity: 1.1, softness: 0.04 });
