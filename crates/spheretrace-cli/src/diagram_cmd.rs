@@ -100,17 +100,21 @@ pub struct DiagramJob {
     pub options: DiagramOptions,
 }
 
-/// Checks what does not need the scene, then loads it.
-fn job(
-    scene: &str,
-    sets: &[String],
+/// What `diagram` and `slice` share, as given on the command line.
+struct Spec<'a> {
+    scene: &'a str,
+    sets: &'a [String],
     output: PathBuf,
-    plane: &str,
-    rays: &[String],
-    size: &str,
+    plane: &'a str,
+    rays: &'a [String],
+    size: &'a str,
     contours: u32,
-    view: Option<&str>,
-) -> Result<(Scene, PathBuf, DiagramOptions)> {
+    view: Option<&'a str>,
+}
+
+/// Checks what does not need the scene, then loads it.
+fn job(spec: Spec<'_>) -> Result<(Scene, PathBuf, DiagramOptions)> {
+    let Spec { scene, sets, output, plane, rays, size, contours, view } = spec;
     let plane: Plane = plane.parse()?;
     let rays = rays.iter().map(|r| r.parse::<RaySpec>()).collect::<Result<Vec<_>, _>>()?;
     for r in &rays {
@@ -143,16 +147,16 @@ impl DiagramJob {
         if let Some(e) = args.epsilon.filter(|e| !(e.is_finite() && *e > 0.0)) {
             bail!("invalid --epsilon {e}: must be a positive number");
         }
-        let (scene, output, mut options) = job(
-            &args.scene,
-            &args.params.set,
-            args.output,
-            &args.plane,
-            &args.rays,
-            &args.size,
-            args.contours,
-            args.view.as_deref(),
-        )?;
+        let (scene, output, mut options) = job(Spec {
+            scene: &args.scene,
+            sets: &args.params.set,
+            output: args.output,
+            plane: &args.plane,
+            rays: &args.rays,
+            size: &args.size,
+            contours: args.contours,
+            view: args.view.as_deref(),
+        })?;
         if let Some(e) = args.epsilon {
             options.trace.epsilon = e;
         }
@@ -162,16 +166,16 @@ impl DiagramJob {
     }
 
     pub fn from_slice_args(args: SliceArgs) -> Result<DiagramJob> {
-        let (scene, output, mut options) = job(
-            &args.scene,
-            &args.params.set,
-            args.output,
-            &args.plane,
-            &[],
-            &args.size,
-            args.contours,
-            args.view.as_deref(),
-        )?;
+        let (scene, output, mut options) = job(Spec {
+            scene: &args.scene,
+            sets: &args.params.set,
+            output: args.output,
+            plane: &args.plane,
+            rays: &[],
+            size: &args.size,
+            contours: args.contours,
+            view: args.view.as_deref(),
+        })?;
         options.colorbar = true;
         options.title = Some(format!("distance field of {} on the plane {}", args.scene, options.plane));
         Ok(DiagramJob { scene, output, options })

@@ -357,7 +357,7 @@ pub fn visualize_steps_with_bar(frame: &Frame) -> (u32, u32, Vec<u8>) {
         }
         let text = v.to_string();
         let lw = label_width(v);
-        let lx = x.saturating_sub(lw / 2).clamp(x0.saturating_sub(margin / 2), (w - lw).min(w));
+        let lx = x.saturating_sub(lw / 2).clamp(x0.saturating_sub(margin / 2), w.saturating_sub(lw + margin / 2));
         let ly = top + 12 * scale;
         crate::font::for_each_pixel(&text, |gx, gy| {
             for sy in 0..scale {

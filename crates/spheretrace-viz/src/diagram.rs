@@ -393,7 +393,7 @@ mod tests {
         assert_eq!(nice_step(0.3), 0.5);
         assert_eq!(nice_step(1.0), 1.0);
         assert_eq!(nice_step(0.11), 0.2);
-        assert_eq!(tick_label(0.30000001, 0.1), "0.3");
+        assert_eq!(tick_label(0.1 + 0.2, 0.1), "0.3");
         assert_eq!(tick_label(-0.0, 0.5), "0.0");
         assert_eq!(tick_label(2.0, 1.0), "2");
     }
