@@ -27,6 +27,7 @@ pub mod aabb;
 pub mod catalog;
 pub mod domain;
 pub mod eval;
+pub mod gradient;
 pub mod grid;
 pub mod material;
 pub mod ops;

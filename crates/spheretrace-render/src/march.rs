@@ -93,6 +93,8 @@ pub struct Field<'a> {
     /// Scratch: the active children's squared box distances at the current
     /// point.
     box_distances: Vec<f32>,
+    /// Scratch: the active child that decided the last culled distance.
+    winner: usize,
     evaluations: u64,
 }
 
@@ -127,6 +129,7 @@ impl<'a> Field<'a> {
             culling: !children.is_empty(),
             children,
             box_distances,
+            winner: 0,
             evaluations: 0,
         }
     }
@@ -167,11 +170,16 @@ impl<'a> Field<'a> {
             return f32::INFINITY;
         };
         let mut best = c.shape.distance(p) * c.inv_lipschitz;
+        let mut winner = first;
         for (i, c) in self.active.iter().enumerate() {
             if i != first && best > 0.0 && self.box_distances[i] < best * best {
-                best = best.min(c.shape.distance(p) * c.inv_lipschitz);
+                let d = c.shape.distance(p) * c.inv_lipschitz;
+                if d < best {
+                    (best, winner) = (d, i);
+                }
             }
         }
+        self.winner = winner;
         best
     }
 
@@ -214,18 +222,27 @@ impl<'a> Field<'a> {
         self.shape.sample(p)
     }
 
-    /// The unit normal at `p` by `method` (the gradient formulas of
-    /// [`Shape::gradient_central`] and [`Shape::gradient_tetra`], on the
-    /// culled field), or zero where the gradient vanishes.
+    /// The unit normal at `p` by `method`, or zero where the gradient
+    /// vanishes.
+    ///
+    /// Central differences follow the tree ([`Shape::gradient`]): the
+    /// deciding member of the root union, then the chain rule through CSG,
+    /// blends and affine maps, with six evaluations of the primitive (or
+    /// subtree) that decides the distance; sampled grids use their smooth
+    /// interpolated gradient, so their cells do not show as facets. The
+    /// tetrahedron method differentiates the culled field as a whole.
     pub fn normal(&mut self, p: Vec3, method: NormalMethod) -> Vec3 {
         let g = match method {
             NormalMethod::Central { delta } => {
-                let (dx, dy, dz) = (Vec3::X * delta, Vec3::Y * delta, Vec3::Z * delta);
-                Vec3::new(
-                    self.distance(p + dx) - self.distance(p - dx),
-                    self.distance(p + dy) - self.distance(p - dy),
-                    self.distance(p + dz) - self.distance(p - dz),
-                )
+                let mut target = self.shape;
+                if self.culling {
+                    self.distance(p);
+                    if let Some(c) = self.active.get(self.winner) {
+                        target = c.shape;
+                    }
+                }
+                self.evaluations += 6;
+                target.gradient(p, delta)
             }
             NormalMethod::Tetrahedron { delta } => {
                 const K: [Vec3; 4] = [
