@@ -1,9 +1,9 @@
 //! Transforms (§1.2 of the paper), applied as `D'(p) = D(T⁻¹p)` (eq. (5)).
 //!
-//! The paper's rotation formulas (9), (11) and (13) are wrong: (11) is not
-//! a rotation at all (its determinant is -1) and (13) mixes y and z into the
-//! x and y components. Derived from eq. (5) instead, a right-handed
-//! rotation by α about z is
+//! The paper's rotation formulas (11) and (13) are wrong: (11) is not a
+//! rotation at all (its determinant is -1) and (13) mixes y and z into the
+//! x and y components; its (9), about x, agrees with the derivation below.
+//! Derived from eq. (5), a right-handed rotation by α about z is
 //!
 //! ```text
 //! T = Rz(α) = [cos α  -sin α  0]     D'(p) = D(Rz(-α)·p)
@@ -159,7 +159,7 @@ pub static CATALOG: &[OpInfo] = &[
         formula: "D(x, cos a·y + sin a·z, -sin a·y + cos a·z)",
         exactness: Exactness::Exact,
         lipschitz: "1",
-        source: "derived from paper eq. (5); corrects eq. (9)",
+        source: "derived from paper eq. (5); agrees with eq. (9)",
     },
     OpInfo {
         name: "rotate_y",
