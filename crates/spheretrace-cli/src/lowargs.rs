@@ -78,14 +78,16 @@ pub enum Command {
         and reported.")]
     Import(ImportArgs),
     /// Draw a 2D diagram of sphere tracing on a plane: the field, its contours, and rays with every step.
-    #[command(long_about = "Draw the 2D slice of a scene's distance field on a plane, with the \
+    #[command(
+        long_about = "Draw the 2D slice of a scene's distance field on a plane, with the \
         surface (the zero contour), optional iso-distance contours and a signed colour map, and \
         trace rays that lie in the plane, drawing every sphere-tracing step: the point and its \
         unbounding circle of radius D/L. Hits, misses and step limits are marked and the steps \
         counted. Writes SVG, or PNG by the extension.",
         after_long_help = "Examples:\n  \
             spheretrace diagram examples/figure1.rhai -o fig1.svg --plane z=0 --ray=-3,2.5,0:1,-0.4,0\n  \
-            spheretrace diagram examples/figure2.rhai -o fig2.png --plane z=0 --ray=-3,1.07,0:1,0,0 --contours 4")]
+            spheretrace diagram examples/figure2.rhai -o fig2.png --plane z=0 --ray=-3,1.07,0:1,0,0 --contours 4"
+    )]
     Diagram(crate::diagram_cmd::DiagramArgs),
     /// Draw a scene's distance field on a plane as an image with contours and a colour bar.
     #[command(after_long_help = "Examples:\n  \
