@@ -32,6 +32,7 @@ pub mod grid;
 pub mod material;
 pub mod ops;
 pub mod primitives;
+pub mod program;
 pub mod shape;
 pub mod transform;
 
@@ -44,4 +45,5 @@ pub use grid::{Grid, GridError, LipschitzEstimate};
 pub use material::Material;
 pub use ops::{difference, intersection, union};
 pub use primitives::*;
+pub use program::{Backend, Evaluator, Program};
 pub use shape::{BoolOp, Node, Shape};

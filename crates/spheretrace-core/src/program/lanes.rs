@@ -1,0 +1,239 @@
+//! The batch interpreter: every register is [`LANES`] floats and every
+//! instruction a fixed-length loop over them, which LLVM vectorises (SSE2
+//! by default, AVX2 + FMA inside [`run_avx2`], NEON on aarch64).
+//!
+//! The formulas repeat the scalar ones operation for operation, in the same
+//! order, so results agree with the reference evaluator to the last bit
+//! or nearly (merged transform matrices round differently).
+
+// Index loops over fixed-length lanes are the shape LLVM vectorises best.
+#![allow(clippy::needless_range_loop)]
+
+use glam::Vec3;
+
+use super::{Instr, LANES};
+use crate::ops::{chamfer_min, smin};
+use crate::primitives::Primitive;
+use crate::shape::BoolOp;
+
+pub(super) type Lane = [f32; LANES];
+/// A point register: x, y and z lanes.
+pub(super) type LanePoint = [Lane; 3];
+
+#[inline(always)]
+fn map1(a: &Lane, f: impl Fn(f32) -> f32) -> Lane {
+    let mut r = [0.0; LANES];
+    for i in 0..LANES {
+        r[i] = f(a[i]);
+    }
+    r
+}
+
+#[inline(always)]
+fn map2(a: &Lane, b: &Lane, f: impl Fn(f32, f32) -> f32) -> Lane {
+    let mut r = [0.0; LANES];
+    for i in 0..LANES {
+        r[i] = f(a[i], b[i]);
+    }
+    r
+}
+
+#[inline(always)]
+fn per_point(p: &LanePoint, f: impl Fn(Vec3) -> f32) -> Lane {
+    let mut r = [0.0; LANES];
+    for (i, r) in r.iter_mut().enumerate() {
+        *r = f(Vec3::new(p[0][i], p[1][i], p[2][i]));
+    }
+    r
+}
+
+#[inline(always)]
+fn primitive(prim: &Primitive, p: &LanePoint) -> Lane {
+    let [x, y, z] = p;
+    let mut r = [0.0; LANES];
+    match prim {
+        Primitive::Sphere(s) => {
+            for i in 0..LANES {
+                r[i] = (x[i] * x[i] + y[i] * y[i] + z[i] * z[i]).sqrt() - s.radius;
+            }
+        }
+        Primitive::Cuboid(b) => {
+            for i in 0..LANES {
+                r[i] = box_distance(x[i], y[i], z[i], b.half, 0.0);
+            }
+        }
+        Primitive::RoundBox(b) => {
+            for i in 0..LANES {
+                r[i] = box_distance(x[i], y[i], z[i], b.half, b.radius);
+            }
+        }
+        Primitive::Plane(pl) => {
+            let n = pl.normal;
+            for i in 0..LANES {
+                r[i] = x[i] * n.x + y[i] * n.y + z[i] * n.z - pl.offset;
+            }
+        }
+        Primitive::Torus(t) => {
+            for i in 0..LANES {
+                let q = (x[i] * x[i] + z[i] * z[i]).sqrt() - t.major;
+                r[i] = (q * q + y[i] * y[i]).sqrt() - t.minor;
+            }
+        }
+        Primitive::Cylinder(c) => {
+            for i in 0..LANES {
+                let dx = (x[i] * x[i] + z[i] * z[i]).sqrt().abs() - c.radius;
+                let dy = y[i].abs() - c.half_height;
+                let (mx, my) = (dx.max(0.0), dy.max(0.0));
+                r[i] = dx.max(dy).min(0.0) + (mx * mx + my * my).sqrt();
+            }
+        }
+        // The rest call the scalar formula lane by lane.
+        other => return per_point(p, |q| other.distance(q)),
+    }
+    r
+}
+
+/// `q = |p| - h + r; |max(q, 0)| + min(max(q), 0) - r` (sdBox, sdRoundBox).
+#[inline(always)]
+fn box_distance(x: f32, y: f32, z: f32, h: Vec3, radius: f32) -> f32 {
+    let (qx, qy, qz) = (x.abs() - h.x + radius, y.abs() - h.y + radius, z.abs() - h.z + radius);
+    let (mx, my, mz) = (qx.max(0.0), qy.max(0.0), qz.max(0.0));
+    let inside = qx.max(qy.max(qz)).min(0.0);
+    let d = (mx * mx + my * my + mz * mz).sqrt() + inside;
+    if radius == 0.0 {
+        d
+    } else {
+        d - radius
+    }
+}
+
+#[inline(always)]
+fn smooth(op: BoolOp, a: &Lane, b: &Lane, k: f32) -> Lane {
+    match op {
+        BoolOp::Union => map2(a, b, |a, b| smin(a, b, k).0),
+        BoolOp::Intersection => map2(a, b, |a, b| -smin(-a, -b, k).0),
+        BoolOp::Difference => map2(a, b, |a, b| -smin(-a, b, k).0),
+    }
+}
+
+#[inline(always)]
+fn chamfer(op: BoolOp, a: &Lane, b: &Lane, k: f32) -> Lane {
+    match op {
+        BoolOp::Union => map2(a, b, |a, b| chamfer_min(a, b, k)),
+        BoolOp::Intersection => map2(a, b, |a, b| -chamfer_min(-a, -b, k)),
+        BoolOp::Difference => map2(a, b, |a, b| -chamfer_min(-a, b, k)),
+    }
+}
+
+/// Runs `instrs` on one chunk whose input point is already in `points[0]`.
+#[inline(always)]
+pub(super) fn run_chunk(instrs: &[Instr], points: &mut [LanePoint], values: &mut [Lane]) {
+    for instr in instrs {
+        match instr {
+            Instr::Affine { dst, src, m } => {
+                let [x, y, z] = points[*src as usize];
+                let (c0, c1, c2, t) = (m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis, m.translation);
+                let mut r = [[0.0; LANES]; 3];
+                for i in 0..LANES {
+                    r[0][i] = c0.x * x[i] + c1.x * y[i] + c2.x * z[i] + t.x;
+                    r[1][i] = c0.y * x[i] + c1.y * y[i] + c2.y * z[i] + t.y;
+                    r[2][i] = c0.z * x[i] + c1.z * y[i] + c2.z * z[i] + t.z;
+                }
+                points[*dst as usize] = r;
+            }
+            Instr::Mirror { dst, src, axes } => {
+                let mut r = points[*src as usize];
+                for (a, r) in r.iter_mut().enumerate() {
+                    if axes.test(a) {
+                        *r = map1(r, f32::abs);
+                    }
+                }
+                points[*dst as usize] = r;
+            }
+            Instr::Elongate { dst, src, h } => {
+                let mut r = points[*src as usize];
+                for (a, r) in r.iter_mut().enumerate() {
+                    let h = h[a];
+                    *r = map1(r, |v| v - v.max(-h).min(h));
+                }
+                points[*dst as usize] = r;
+            }
+            Instr::Prim { dst, p, prim } => values[*dst as usize] = primitive(prim, &points[*p as usize]),
+            Instr::Const { dst, v } => values[*dst as usize] = [*v; LANES],
+            Instr::Min { dst, a, b } => {
+                values[*dst as usize] =
+                    map2(&values[*a as usize], &values[*b as usize], |a, b| if b < a { b } else { a })
+            }
+            Instr::Max { dst, a, b } => {
+                values[*dst as usize] =
+                    map2(&values[*a as usize], &values[*b as usize], |a, b| if b > a { b } else { a })
+            }
+            Instr::Difference { dst, a, b } => {
+                values[*dst as usize] =
+                    map2(&values[*a as usize], &values[*b as usize], |a, b| if -b > a { -b } else { a })
+            }
+            Instr::Smooth { op, dst, a, b, k } => {
+                values[*dst as usize] = smooth(*op, &values[*a as usize], &values[*b as usize], *k)
+            }
+            Instr::Chamfer { op, dst, a, b, k } => {
+                values[*dst as usize] = chamfer(*op, &values[*a as usize], &values[*b as usize], *k)
+            }
+            Instr::Scale { dst, a, k } => values[*dst as usize] = map1(&values[*a as usize], |v| v * k),
+            Instr::Offset { dst, a, k } => values[*dst as usize] = map1(&values[*a as usize], |v| v - k),
+            Instr::Shell { dst, a, t } => values[*dst as usize] = map1(&values[*a as usize], |v| v.abs() - t),
+            Instr::Displace { dst, a, p, pattern, amplitude, frequency } => {
+                let d = per_point(&points[*p as usize], |q| amplitude * pattern.value(q * *frequency));
+                values[*dst as usize] = map2(&values[*a as usize], &d, |a, d| a + d);
+            }
+            Instr::Fallback { dst, p, shape } => {
+                values[*dst as usize] = per_point(&points[*p as usize], |q| shape.distance(q))
+            }
+        }
+    }
+}
+
+/// Every chunk of the batch; a short last chunk repeats its last point.
+#[inline(always)]
+pub(super) fn run_all(
+    instrs: &[Instr],
+    output: usize,
+    (x, y, z): (&[f32], &[f32], &[f32]),
+    out: &mut [f32],
+    points: &mut [LanePoint],
+    values: &mut [Lane],
+) {
+    let n = out.len();
+    let mut start = 0;
+    while start < n {
+        let len = (n - start).min(LANES);
+        let mut p = [[0.0; LANES]; 3];
+        for i in 0..LANES {
+            let j = start + i.min(len - 1);
+            p[0][i] = x[j];
+            p[1][i] = y[j];
+            p[2][i] = z[j];
+        }
+        points[0] = p;
+        run_chunk(instrs, points, values);
+        out[start..start + len].copy_from_slice(&values[output][..len]);
+        start += len;
+    }
+}
+
+/// [`run_all`] compiled for AVX2 and FMA.
+///
+/// # Safety
+/// The CPU must support AVX2 and FMA (checked by the caller with
+/// `is_x86_feature_detected!`).
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+pub(super) unsafe fn run_avx2(
+    instrs: &[Instr],
+    output: usize,
+    xyz: (&[f32], &[f32], &[f32]),
+    out: &mut [f32],
+    points: &mut [LanePoint],
+    values: &mut [Lane],
+) {
+    run_all(instrs, output, xyz, out, points, values)
+}
