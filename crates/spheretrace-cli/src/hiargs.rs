@@ -112,6 +112,9 @@ impl HiArgs {
     /// extensions) come before loading the scene, and the output
     /// directories are probed last.
     pub fn from_low(low: LowArgs) -> Result<HiArgs> {
+        if let Some(params) = low.command.script_options() {
+            crate::scene_arg::configure(params)?;
+        }
         match low.command {
             Command::Render(args) => Ok(HiArgs::Render(RenderJob::from_args(args)?)),
             Command::Scenes => Ok(HiArgs::Scenes),

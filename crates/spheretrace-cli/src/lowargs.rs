@@ -139,12 +139,36 @@ pub struct RenderArgs {
     pub quiet: bool,
 }
 
-/// `--set NAME=VALUE`, read in scripts with `param("NAME", default)`.
+/// Options of scene scripts: `--set NAME=VALUE` (read with
+/// `param("NAME", default)`) and the limits on the files a script reads.
 #[derive(Debug, Args, Default)]
 pub struct ParamArgs {
     /// Pass a parameter to the scene script, read there with param("NAME", default). Repeatable.
     #[arg(long = "set", value_name = "NAME=VALUE")]
     pub set: Vec<String>,
+
+    /// Let grid() and mesh() read files outside the scene's folder (scripts from others should not need this).
+    #[arg(long)]
+    pub allow_outside_paths: bool,
+
+    /// The most samples a grid loaded or baked by a script may have [default: 2·512³ = 268435456].
+    #[arg(long, value_name = "N")]
+    pub max_grid_samples: Option<usize>,
+}
+
+impl Command {
+    /// The scene-script options of the subcommand, if it loads a scene.
+    pub fn script_options(&self) -> Option<&ParamArgs> {
+        match self {
+            Command::Render(a) => Some(&a.params),
+            Command::Eval(a) => Some(&a.params),
+            Command::Check(a) => Some(&a.params),
+            Command::Bake(a) => Some(&a.params),
+            Command::Diagram(a) => Some(&a.params),
+            Command::Slice(a) => Some(&a.params),
+            _ => None,
+        }
+    }
 }
 
 #[derive(Debug, Args)]

@@ -2,10 +2,13 @@
 //! scene script (`.rhai`, run by spheretrace-scene in its sandbox).
 
 use std::path::Path;
+use std::sync::OnceLock;
 
 use anyhow::{bail, Result};
 use spheretrace_render::{scenes, Scene};
 use spheretrace_scene::{LoadOptions, SceneError};
+
+use crate::lowargs::ParamArgs;
 
 pub use scenes::builtin_names;
 
@@ -29,9 +32,29 @@ pub fn load_scene(arg: &str, sets: &[String]) -> Result<Scene> {
     bail!("unknown scene '{arg}': no such file, and not a built-in scene ({})", scenes::builtin_names().join(", "))
 }
 
-/// The `--set` values as script parameters.
+/// File options of scene scripts for this run (`--allow-outside-paths`,
+/// `--max-grid-samples`), set once from the command line.
+static FILE_OPTIONS: OnceLock<(bool, Option<usize>)> = OnceLock::new();
+
+/// Records the file options of scene scripts; called once, before any
+/// scene is loaded.
+pub fn configure(params: &ParamArgs) -> Result<()> {
+    if let Some(n) = params.max_grid_samples.filter(|&n| n < 8) {
+        bail!("invalid --max-grid-samples {n}: must be at least 8");
+    }
+    let _ = FILE_OPTIONS.set((params.allow_outside_paths, params.max_grid_samples));
+    Ok(())
+}
+
+/// The `--set` values as script parameters, with the file options.
 pub fn load_options(sets: &[String]) -> Result<LoadOptions> {
     let mut opts = LoadOptions::default();
+    if let Some(&(allow, max)) = FILE_OPTIONS.get() {
+        opts.allow_outside_paths = allow;
+        if let Some(n) = max {
+            opts.grid_limits.max_samples = n;
+        }
+    }
     for s in sets {
         opts.set(s).map_err(anyhow::Error::msg)?;
     }

@@ -121,3 +121,39 @@ fn import_turns_a_mesh_into_a_signed_grid() {
     assert!(!r.status.success());
     assert!(!dir.path().join("e.npy").exists());
 }
+
+/// Regression: a scene given as a bare file name (parent "") could not
+/// find the grids next to it.
+#[test]
+fn grids_next_to_a_bare_scene_name_are_found() {
+    let dir = tempfile::tempdir().unwrap();
+    let ball = write(dir.path(), "ball.rhai", "sphere(1)");
+    let r = spheretrace(&["bake", s(&ball), "-o", s(&dir.path().join("ball.npy")), "--resolution", "16", "-q"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    write(dir.path(), "uses.rhai", "grid(\"ball.npy\").translate(0, 1, 0)");
+    let r = Command::new(env!("CARGO_BIN_EXE_spheretrace"))
+        .args(["check", "uses.rhai"])
+        .current_dir(dir.path())
+        .output()
+        .unwrap();
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+}
+
+#[test]
+fn script_file_options_come_from_the_command_line() {
+    let dir = tempfile::tempdir().unwrap();
+    let ball = write(dir.path(), "ball.rhai", "sphere(1)");
+    let grid = dir.path().join("ball.npy");
+    let r = spheretrace(&["bake", s(&ball), "-o", s(&grid), "--resolution", "16", "-q"]);
+    assert!(r.status.success());
+    std::fs::create_dir(dir.path().join("sub")).unwrap();
+    let outside = write(&dir.path().join("sub"), "o.rhai", "grid(\"../ball.npy\")");
+    let r = spheretrace(&["check", s(&outside)]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("leaves the scene's folder"));
+    let r = spheretrace(&["check", s(&outside), "--allow-outside-paths"]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let r = spheretrace(&["check", s(&outside), "--allow-outside-paths", "--max-grid-samples", "100"]);
+    assert!(!r.status.success());
+    assert!(String::from_utf8_lossy(&r.stderr).contains("more than the limit of 100"));
+}

@@ -254,7 +254,11 @@ pub fn load_file_detailed(path: &Path, opts: &LoadOptions) -> Result<Loaded, Sce
     let source = std::fs::read_to_string(path).map_err(|e| SceneError::io(&name, e))?;
     let mut opts = opts.clone();
     if opts.base_dir.is_none() {
-        opts.base_dir = Some(path.parent().map_or_else(|| PathBuf::from("."), Path::to_path_buf));
+        // A bare file name's parent is "", which names no folder.
+        opts.base_dir = Some(match path.parent() {
+            Some(dir) if !dir.as_os_str().is_empty() => dir.to_path_buf(),
+            _ => PathBuf::from("."),
+        });
     }
     run::load(&source, &name, &opts)
 }
