@@ -1,13 +1,21 @@
-//! `spheretrace bench`: repeated renders, median time and throughput.
+//! `spheretrace bench`: every engine × march mode side by side in one run,
+//! runs interleaved so that machine noise hits them alike; then point
+//! evaluation by every evaluator.
 
 use std::io::Write;
 use std::time::{Duration, Instant};
 
 use anyhow::{Context, Result};
-use spheretrace_render::{render, RenderStats};
+use spheretrace_core::glam::Vec3;
+use spheretrace_core::program::{Backend, Evaluator, Program};
+use spheretrace_core::{Aabb, Shape};
+use spheretrace_render::{render, Engine, MarchMode, RenderStats};
 
 use crate::hiargs::BenchJob;
 use crate::report;
+
+/// Points of the evaluation benchmark.
+const EVAL_POINTS: usize = 1 << 18;
 
 pub fn run(job: &BenchJob, out: &mut dyn Write) -> Result<()> {
     let o = &job.options;
@@ -17,7 +25,7 @@ pub fn run(job: &BenchJob, out: &mut dyn Write) -> Result<()> {
     };
     writeln!(
         out,
-        "bench: scene '{}', {}x{}, {}x{} spp{}, threads: {threads}, {} runs",
+        "bench: scene '{}', {}x{}, {}x{} spp{}, threads: {threads}, {} runs per mode",
         job.scene_name,
         o.width,
         o.height,
@@ -26,25 +34,114 @@ pub fn run(job: &BenchJob, out: &mut dyn Write) -> Result<()> {
         if o.adaptive { " (adaptive)" } else { "" },
         job.repeat
     )?;
-    let mut runs: Vec<(Duration, RenderStats)> = Vec::with_capacity(job.repeat as usize);
+    let modes: Vec<(Engine, MarchMode)> =
+        MarchMode::ALL.iter().flat_map(|&m| Engine::ALL.iter().map(move |&e| (e, m))).collect();
+    let mut runs: Vec<Vec<(Duration, RenderStats)>> = vec![Vec::new(); modes.len()];
     for k in 1..=job.repeat {
-        let start = Instant::now();
-        let (_, stats) = render(&job.scene, o, &|_, _| {})
-            .with_context(|| format!("rendering scene '{}' failed", job.scene_name))?;
-        let elapsed = start.elapsed();
-        writeln!(out, "  run {k}/{}: {}", job.repeat, report::duration(elapsed))?;
-        runs.push((elapsed, stats));
+        let mut line = format!("  run {k}/{}:", job.repeat);
+        for (i, &(engine, march)) in modes.iter().enumerate() {
+            let mut scene = job.scene.clone();
+            scene.settings.engine = engine;
+            scene.settings.march = march;
+            let start = Instant::now();
+            let (_, stats) = render(&scene, o, &|_, _| {})
+                .with_context(|| format!("rendering scene '{}' failed", job.scene_name))?;
+            let elapsed = start.elapsed();
+            line += &format!(" {} {} {}", engine.name(), march.name(), report::duration(elapsed));
+            runs[i].push((elapsed, stats));
+        }
+        writeln!(out, "{line}")?;
     }
-    runs.sort_by_key(|(d, _)| *d);
-    // The upper median for an even count: a real run, not an average.
-    let (median, stats) = runs[runs.len() / 2];
     writeln!(
         out,
-        "median {} | {}rays/s (primary) | {} steps per ray | {}evaluations/s",
-        report::duration(median),
-        report::rate(stats.primary_rays, median),
-        report::mean(stats.primary_steps, stats.primary_rays),
-        report::rate(stats.evaluations, median),
+        "{:<10} {:<8} {:>10} {:>14} {:>16} {:>14} {:>9}",
+        "engine", "march", "median", "rays/s", "evaluations/s", "steps per ray", "time/ref"
     )?;
+    let mut base = None;
+    for (runs, &(engine, march)) in runs.iter_mut().zip(&modes) {
+        runs.sort_by_key(|(d, _)| *d);
+        // The upper median for an even count: a real run, not an average.
+        let (median, stats) = runs[runs.len() / 2];
+        let base = *base.get_or_insert(median);
+        writeln!(
+            out,
+            "{:<10} {:<8} {:>10} {:>14} {:>16} {:>14} {:>9.3}",
+            engine.name(),
+            march.name(),
+            report::duration(median),
+            format!("{}rays/s", report::rate(stats.primary_rays, median)),
+            format!("{}evals/s", report::rate(stats.evaluations, median)),
+            report::mean(stats.primary_steps, stats.primary_rays),
+            median.as_secs_f64() / base.as_secs_f64(),
+        )?;
+    }
+    eval_bench(&job.scene.shape, job.repeat, out)
+}
+
+/// Distances at [`EVAL_POINTS`] points of the shape's box (clipped to
+/// ±10) by every evaluator, one thread, best of `repeat`.
+fn eval_bench(shape: &Shape, repeat: u32, out: &mut dyn Write) -> Result<()> {
+    let b = shape.bounds().intersection(&Aabb::symmetric(Vec3::splat(10.0)));
+    let b = if b.is_empty() { Aabb::symmetric(Vec3::ONE) } else { b };
+    // A fixed low-discrepancy sequence: the same points every run.
+    let frac = |x: f64| (x - x.floor()) as f32;
+    let pts: Vec<Vec3> = (0..EVAL_POINTS)
+        .map(|i| {
+            let i = i as f64 + 0.5;
+            let u = Vec3::new(frac(i * 0.819_172_513), frac(i * 0.671_043_607), frac(i * 0.549_700_477));
+            b.min + (b.max - b.min) * u
+        })
+        .collect();
+    let (x, y, z): (Vec<f32>, Vec<f32>, Vec<f32>) =
+        (pts.iter().map(|p| p.x).collect(), pts.iter().map(|p| p.y).collect(), pts.iter().map(|p| p.z).collect());
+    let program = Program::compile(shape);
+    let best = |f: &mut dyn FnMut(&mut [f32])| {
+        let mut buf = vec![0.0f32; EVAL_POINTS];
+        let mut best = Duration::MAX;
+        for _ in 0..repeat {
+            let start = Instant::now();
+            f(&mut buf);
+            best = best.min(start.elapsed());
+        }
+        best
+    };
+    let mut rows: Vec<(String, Duration)> = Vec::new();
+    rows.push((
+        "reference".into(),
+        best(&mut |o| {
+            for (o, p) in o.iter_mut().zip(&pts) {
+                *o = shape.distance(*p);
+            }
+        }),
+    ));
+    let mut e = Evaluator::new();
+    rows.push((
+        "program scalar".into(),
+        best(&mut |o| {
+            for (o, p) in o.iter_mut().zip(&pts) {
+                *o = e.eval_point(&program, *p);
+            }
+        }),
+    ));
+    for backend in Backend::available() {
+        let mut e = Evaluator::with_backend(backend).expect("listed as available");
+        rows.push((format!("program batch {}", backend.name()), best(&mut |o| e.eval_batch(&program, &x, &y, &z, o))));
+    }
+    writeln!(
+        out,
+        "point evaluation, {EVAL_POINTS} points, 1 thread, {} instructions ({} fallback):",
+        program.instructions().len(),
+        program.fallback_count()
+    )?;
+    let base = rows[0].1;
+    for (name, d) in &rows {
+        writeln!(
+            out,
+            "  {name:<24} {:>10} {:>16} {:>7.2}x",
+            report::duration(*d),
+            format!("{}points/s", report::rate(EVAL_POINTS as u64, *d)),
+            base.as_secs_f64() / d.as_secs_f64()
+        )?;
+    }
     Ok(())
 }

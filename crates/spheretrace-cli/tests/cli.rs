@@ -279,9 +279,16 @@ fn bench_prints_median_and_rates() {
     assert_success(&out);
     let stdout = String::from_utf8(out.stdout).unwrap();
     assert!(stdout.contains("run 2/2"), "{stdout}");
-    let last = stdout.lines().last().unwrap();
+    let header = stdout.lines().find(|l| l.starts_with("engine")).expect("a table header");
     for needle in ["median", "rays/s", "steps per ray", "evaluations/s"] {
-        assert!(last.contains(needle), "{last:?} should contain {needle:?}");
+        assert!(header.contains(needle), "{header:?} should contain {needle:?}");
+    }
+    // Every engine × march mode side by side, then every point evaluator.
+    for row in ["reference  hart", "program    hart", "reference  relaxed", "program    relaxed"] {
+        assert!(stdout.lines().any(|l| l.starts_with(row)), "no row {row:?} in\n{stdout}");
+    }
+    for row in ["reference", "program scalar", "program batch portable"] {
+        assert!(stdout.lines().any(|l| l.trim_start().starts_with(row)), "no evaluator {row:?} in\n{stdout}");
     }
     assert!(files_in(dir.path()).is_empty(), "bench writes no file");
 }

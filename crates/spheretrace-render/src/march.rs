@@ -33,10 +33,11 @@
 //!   was, and always on the outside of it.
 
 use glam::{Vec3, Vec3A};
+use spheretrace_core::program::{Evaluator, Program};
 use spheretrace_core::{Aabb, Node, Sample, Shape};
 
 use crate::camera::{Footprint, Ray};
-use crate::scene::{Epsilon, NormalMethod};
+use crate::scene::{Epsilon, MarchMode, NormalMethod};
 
 /// A ray that runs out of steps within `GRAZING_FACTOR · ε` of a surface
 /// counts as a hit.
@@ -45,6 +46,16 @@ pub const GRAZING_FACTOR: f32 = 4.0;
 /// Relative tolerance of the refined hit distance: `REFINE_TOLERANCE ·
 /// max(1, t)`.
 pub const REFINE_TOLERANCE: f32 = 1e-5;
+
+/// The over-relaxation factor ω of [`MarchMode::Relaxed`]. Keinert et
+/// al. suggest 1.2 to 1.6. Measured on the built-in scenes at 96×54, 1.6
+/// saved the most steps (about 10% on `default`) while 1.2 and 1.4 saved
+/// fewer and changed which surface a silhouette near miss stops on; a
+/// failed relaxed step costs one evaluation, so scenes of mostly head-on
+/// rays (`spheres`) take more steps than plain tracing. (Auto-relaxation
+/// from the slope of the last step, Bálint and Valasek 2018, rejected
+/// fewer steps but moved silhouette near misses onto other surfaces.)
+pub const RELAXATION: f32 = 1.6;
 
 /// Most secant steps of the refinement.
 const MAX_SECANT_STEPS: u32 = 16;
@@ -77,9 +88,23 @@ const MAX_SECANT_STRETCH: f32 = 8.0;
 /// shrink the steps everywhere. Normals use the culled field too (near a surface the
 /// nearest child is never skipped); materials use the reference
 /// [`Shape::sample`].
+///
+/// # Engines
+///
+/// [`Field::new`] evaluates distances with the reference interpreter;
+/// [`Field::compiled`] with the [`Program`]s of a [`FieldPrograms`] (one
+/// for the whole shape and one per child of the root union, so culling
+/// works the same), through a per-thread [`Evaluator`] the field owns.
+/// Programs agree with the reference within `1e-5·max(1, |d|)` (the
+/// conformance suite of spheretrace-core checks it), and exactly for the
+/// primitives, CSG and translations that make up most scenes.
 #[derive(Debug)]
 pub struct Field<'a> {
     shape: &'a Shape,
+    /// Compiled programs, or `None` for the reference evaluator.
+    programs: Option<&'a FieldPrograms>,
+    /// Per-thread scratch of the programs.
+    evaluator: Evaluator,
     inv_lipschitz: f32,
     bounds: Aabb,
     /// The root union's children with their boxes; empty when the root is
@@ -102,27 +127,36 @@ impl<'a> Field<'a> {
     /// Wraps `shape`. A Lipschitz bound that is not finite and positive is
     /// treated as 1 (the renderer rejects such shapes before getting here).
     pub fn new(shape: &'a Shape) -> Field<'a> {
+        Field::build(shape, None)
+    }
+
+    /// Wraps `shape`, evaluating distances with `programs`, which must have
+    /// been compiled from this same shape ([`FieldPrograms::compile`]).
+    pub fn compiled(shape: &'a Shape, programs: &'a FieldPrograms) -> Field<'a> {
+        Field::build(shape, Some(programs))
+    }
+
+    fn build(shape: &'a Shape, programs: Option<&'a FieldPrograms>) -> Field<'a> {
         let l = shape.lipschitz();
         let inv_lipschitz = if l.is_finite() && l > 0.0 { 1.0 / l } else { 1.0 };
-        let mut root = shape;
-        while let Node::Material { shape, .. } = root.node() {
-            root = shape;
+        let children: Vec<CullChild<'a>> = culled_children(shape)
+            .iter()
+            .enumerate()
+            .map(|(index, c)| {
+                let b = c.bounds();
+                let l = c.lipschitz();
+                let inv_lipschitz = if l.is_finite() && l > 0.0 { 1.0 / l } else { 1.0 };
+                CullChild { min: b.min.into(), max: b.max.into(), inv_lipschitz, shape: c, index }
+            })
+            .collect();
+        if let Some(p) = programs {
+            assert_eq!(p.children.len(), children.len(), "FieldPrograms compiled from another shape");
         }
-        let children = match root.node() {
-            Node::Union(v) if v.len() > 1 => v
-                .iter()
-                .map(|c| {
-                    let b = c.bounds();
-                    let l = c.lipschitz();
-                    let inv_lipschitz = if l.is_finite() && l > 0.0 { 1.0 / l } else { 1.0 };
-                    CullChild { min: b.min.into(), max: b.max.into(), inv_lipschitz, shape: c }
-                })
-                .collect(),
-            _ => Vec::new(),
-        };
         let box_distances = vec![0.0; children.len()];
         Field {
             shape,
+            programs,
+            evaluator: Evaluator::new(),
             inv_lipschitz,
             bounds: shape.bounds(),
             active: children.clone(),
@@ -151,7 +185,11 @@ impl<'a> Field<'a> {
     pub fn distance(&mut self, p: Vec3) -> f32 {
         self.evaluations += 1;
         if !self.culling {
-            return self.shape.distance(p) * self.inv_lipschitz;
+            let d = match self.programs.and_then(|progs| progs.root.as_ref()) {
+                Some(root) => self.evaluator.eval_point(root, p),
+                None => self.shape.distance(p),
+            };
+            return d * self.inv_lipschitz;
         }
         // Box distances are true distances; compare them (squared, to save
         // the square roots) with D/L.
@@ -169,11 +207,11 @@ impl<'a> Field<'a> {
         let Some(c) = self.active.get(first) else {
             return f32::INFINITY;
         };
-        let mut best = c.shape.distance(p) * c.inv_lipschitz;
+        let mut best = c.distance(self.programs, &mut self.evaluator, p);
         let mut winner = first;
         for (i, c) in self.active.iter().enumerate() {
             if i != first && best > 0.0 && self.box_distances[i] < best * best {
-                let d = c.shape.distance(p) * c.inv_lipschitz;
+                let d = c.distance(self.programs, &mut self.evaluator, p);
                 if d < best {
                     (best, winner) = (d, i);
                 }
@@ -273,6 +311,53 @@ struct CullChild<'a> {
     /// itself, not across the whole scene.
     inv_lipschitz: f32,
     shape: &'a Shape,
+    /// Position among the root union's children (and their programs).
+    index: usize,
+}
+
+impl CullChild<'_> {
+    /// `D_i(p) / L_i` by the reference evaluator or the child's program.
+    #[inline]
+    fn distance(&self, programs: Option<&FieldPrograms>, evaluator: &mut Evaluator, p: Vec3) -> f32 {
+        let d = match programs {
+            Some(progs) => evaluator.eval_point(&progs.children[self.index], p),
+            None => self.shape.distance(p),
+        };
+        d * self.inv_lipschitz
+    }
+}
+
+/// The children of the root union (under any material tags) that
+/// [`Field`] culls; empty when the root is not a union of several.
+fn culled_children(shape: &Shape) -> &[Shape] {
+    let mut root = shape;
+    while let Node::Material { shape, .. } = root.node() {
+        root = shape;
+    }
+    match root.node() {
+        Node::Union(v) if v.len() > 1 => v,
+        _ => &[],
+    }
+}
+
+/// The compiled form of a shape for [`Field::compiled`]: a [`Program`] of
+/// the whole shape and one per child of the root union. Compile once per
+/// render and share it across threads (programs are `Arc`s inside); each
+/// thread's [`Field`] brings its own [`Evaluator`].
+#[derive(Clone, Debug)]
+pub struct FieldPrograms {
+    /// The whole shape; `None` when the root union is culled (then only
+    /// the children's programs run).
+    root: Option<Program>,
+    children: Vec<Program>,
+}
+
+impl FieldPrograms {
+    pub fn compile(shape: &Shape) -> FieldPrograms {
+        let children = culled_children(shape).iter().map(Program::compile).collect::<Vec<_>>();
+        let root = children.is_empty().then(|| Program::compile(shape));
+        FieldPrograms { root, children }
+    }
 }
 
 /// What to do when the ray starts inside a solid.
@@ -296,6 +381,9 @@ pub struct MarchParams {
     /// The march starts at `t_min` (or the box entry, if later).
     pub t_min: f32,
     pub inside: InsideStart,
+    /// Plain or over-relaxed steps (outside solids; walking out of one is
+    /// always plain).
+    pub mode: MarchMode,
 }
 
 impl MarchParams {
@@ -405,7 +493,21 @@ fn march_segment(
     }
 
     let mut prev = (f32::NAN, f32::NAN);
+    let mut omega = if params.mode == MarchMode::Relaxed { RELAXATION } else { 1.0 };
+    // Length of the step that led to `t`.
+    let mut step = 0.0f32;
     loop {
+        // Keinert et al.: the relaxed step was safe if the unbounding
+        // spheres at the previous point and this one overlap (and this one
+        // is outside); otherwise it may have jumped a surface, so go back
+        // to the plain step from the previous point and stay plain. No
+        // test is made at the rejected point.
+        if omega > 1.0 && step > 0.0 && (d < 0.0 || d + prev.1 < step) {
+            omega = 1.0;
+            t = prev.0 + prev.1;
+            d = field.distance(ray.at(t));
+            steps += 1;
+        }
         let eps = params.epsilon_at(t);
         if d < eps {
             let t = refine(field, ray, prev, (t, d));
@@ -415,7 +517,11 @@ fn march_segment(
             break;
         }
         prev = (t, d);
-        t += d;
+        // A relaxed step past the end of the segment could skip a surface
+        // before it that the overlap test never sees: step plainly there.
+        let relaxed = omega > 1.0 && t + omega * d <= t_end;
+        step = if relaxed { omega * d } else { d };
+        t += step;
         if t > t_end {
             return stop(Outcome::Miss, t, steps, started_inside);
         }
@@ -537,6 +643,7 @@ mod tests {
             footprint: Footprint::ZERO,
             t_min: 0.0,
             inside: InsideStart::MarchOut,
+            mode: MarchMode::Hart,
         }
     }
 

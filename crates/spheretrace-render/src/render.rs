@@ -26,8 +26,8 @@ use rayon::prelude::*;
 
 use crate::camera::RayGenerator;
 use crate::frame::Frame;
-use crate::march::Field;
-use crate::scene::{Epsilon, NormalMethod, Scene, Settings};
+use crate::march::{Field, FieldPrograms};
+use crate::scene::{Engine, Epsilon, NormalMethod, Scene, Settings};
 use crate::shade::{PixelSample, PreparedLight, Shader};
 
 /// Tiles are `TILE_SIZE × TILE_SIZE` pixels (smaller at the right and
@@ -136,7 +136,11 @@ pub fn render(
     }
     let lights =
         scene.lights.iter().map(PreparedLight::new).collect::<Result<Vec<_>, _>>().map_err(RenderError::BadScene)?;
-    let job = Job { scene, camera, lights, opts: *opts };
+    let programs = match scene.settings.engine {
+        Engine::Program => Some(FieldPrograms::compile(&scene.shape)),
+        Engine::Reference => None,
+    };
+    let job = Job { scene, camera, lights, opts: *opts, programs };
 
     match opts.threads {
         None => Ok(job.run(progress)),
@@ -235,11 +239,18 @@ struct Job<'a> {
     camera: RayGenerator,
     lights: Vec<PreparedLight>,
     opts: RenderOptions,
+    /// Compiled once and shared by every tile ([`Engine::Program`]).
+    programs: Option<FieldPrograms>,
 }
 
 impl Job<'_> {
     fn shader(&self) -> Shader<'_> {
-        Shader::new(Field::new(&self.scene.shape), &self.scene.settings, &self.lights, self.camera.footprint_model())
+        let shape = &self.scene.shape;
+        let field = match &self.programs {
+            Some(p) => Field::compiled(shape, p),
+            None => Field::new(shape),
+        };
+        Shader::new(field, &self.scene.settings, &self.lights, self.camera.footprint_model())
     }
 
     fn run(&self, progress: Progress<'_>) -> (Frame, RenderStats) {

@@ -129,6 +129,68 @@ pub struct Settings {
     pub ambient: Vec3,
     /// Maximum mirror-reflection bounces for reflective materials.
     pub max_bounces: u32,
+    /// Which evaluator computes distances. It does not change the image
+    /// beyond the refinement tolerance.
+    pub engine: Engine,
+    /// How primary and reflection rays step ([`MarchMode`]).
+    pub march: MarchMode,
+}
+
+/// How the marcher steps along a ray.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum MarchMode {
+    /// Plain sphere tracing: steps of `D/L` (Hart 1994).
+    #[default]
+    Hart,
+    /// Over-relaxed sphere tracing with a safe fallback (Keinert et al.
+    /// 2014, "Enhanced Sphere Tracing"): steps of `ω·D/L` while the
+    /// unbounding spheres of consecutive points overlap, and a plain step
+    /// from the last safe point, with `ω = 1` from then on, when they do
+    /// not. See [`crate::march::RELAXATION`].
+    Relaxed,
+}
+
+impl MarchMode {
+    /// Every mode, in the order benchmarks list them.
+    pub const ALL: [MarchMode; 2] = [MarchMode::Hart, MarchMode::Relaxed];
+
+    /// A short lowercase name (`hart`, `relaxed`), as `--march` spells it.
+    pub fn name(self) -> &'static str {
+        match self {
+            MarchMode::Hart => "hart",
+            MarchMode::Relaxed => "relaxed",
+        }
+    }
+}
+
+/// Which evaluator the marcher uses for distances.
+///
+/// The default is the reference interpreter: in renders the two measured
+/// within a few percent of each other (the program a little slower, see
+/// docs/performance.md), because the marcher's union culling and box
+/// tests, not the evaluation of the small per-object programs, dominate
+/// the time. The program wins on large trees and in batches.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
+pub enum Engine {
+    /// The reference interpreter of the shape tree ([`Shape::distance`]).
+    #[default]
+    Reference,
+    /// The compiled register program ([`spheretrace_core::program`]),
+    /// compiled once per render.
+    Program,
+}
+
+impl Engine {
+    /// Every engine, in the order benchmarks list them.
+    pub const ALL: [Engine; 2] = [Engine::Reference, Engine::Program];
+
+    /// A short lowercase name (`reference`, `program`).
+    pub fn name(self) -> &'static str {
+        match self {
+            Engine::Reference => "reference",
+            Engine::Program => "program",
+        }
+    }
 }
 
 impl Default for Settings {
@@ -145,6 +207,8 @@ impl Default for Settings {
             background: Background::Sky { horizon: Vec3::new(0.75, 0.82, 0.9), zenith: Vec3::new(0.25, 0.45, 0.8) },
             ambient: Vec3::splat(0.15),
             max_bounces: 2,
+            engine: Engine::default(),
+            march: MarchMode::default(),
         }
     }
 }

@@ -327,6 +327,7 @@ impl<'a> Shader<'a> {
             footprint,
             t_min,
             inside: InsideStart::MarchOut,
+            mode: self.settings.march,
         }
     }
 

@@ -7,7 +7,7 @@ use glam::Vec3;
 use spheretrace_core::{cuboid, plane, sphere, Shape};
 use spheretrace_render::camera::{Footprint, Ray};
 use spheretrace_render::march::{march, Field, InsideStart, MarchParams, Outcome};
-use spheretrace_render::Epsilon;
+use spheretrace_render::{Epsilon, MarchMode};
 
 fn params(eps: f32) -> MarchParams {
     MarchParams {
@@ -17,6 +17,7 @@ fn params(eps: f32) -> MarchParams {
         footprint: Footprint::ZERO,
         t_min: 0.0,
         inside: InsideStart::MarchOut,
+        mode: MarchMode::Hart,
     }
 }
 

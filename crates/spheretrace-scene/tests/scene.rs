@@ -123,6 +123,7 @@ fn settings_cover_every_key() {
             background: Background::Solid(Vec3::new(0.1, 0.2, 0.3)),
             ambient: Vec3::splat(0.2),
             max_bounces: 4,
+            ..Settings::default()
         }
     );
 }

@@ -219,6 +219,7 @@ mod tests {
     use spheretrace_core::{plane, sphere, Shape};
     use spheretrace_render::camera::Footprint;
     use spheretrace_render::march::{march, InsideStart, MarchParams};
+    use spheretrace_render::MarchMode;
 
     fn params(eps: f32) -> TraceParams {
         TraceParams { max_steps: 64, max_distance: 100.0, epsilon: eps }
@@ -240,6 +241,7 @@ mod tests {
             footprint: Footprint::ZERO,
             t_min: 0.0,
             inside: InsideStart::MarchOut,
+            mode: MarchMode::Hart,
         };
         let m = march(&mut Field::new(shape), &ray, &mp);
         if exact {
