@@ -105,6 +105,18 @@ pub static SETTINGS: MapSpec = MapSpec {
         k("fog", "bool | map", "false", "exponential fog: false or `#{ color, density }`"),
         k("ambient", "colour", "[0.15, 0.15, 0.15]", "ambient light (linear RGB, or one number for grey)"),
         k("max_bounces", "int", "2", "mirror-reflection bounces for reflective materials (0..=16)"),
+        k(
+            "engine",
+            "string",
+            "\"reference\"",
+            "distance evaluator: \"reference\" (tree interpreter) or \"program\" (compiled); same image",
+        ),
+        k(
+            "march",
+            "string",
+            "\"hart\"",
+            "stepping: \"hart\" (plain sphere tracing) or \"relaxed\" (over-relaxed, Keinert et al. 2014)",
+        ),
     ],
 };
 

@@ -5,7 +5,8 @@ use glam::Vec3;
 use rhai::{Dynamic, Map};
 use spheretrace_core::Material;
 use spheretrace_render::{
-    AmbientOcclusion, Background, Camera, Epsilon, Fog, Light, NormalMethod, Projection, Settings, ShadowMode,
+    AmbientOcclusion, Background, Camera, Engine, Epsilon, Fog, Light, MarchMode, NormalMethod, Projection, Settings,
+    ShadowMode,
 };
 
 use crate::error::{ErrorKind, HostError};
@@ -311,6 +312,20 @@ fn settings(m: &Map, mut s: Settings) -> Result<Settings, HostError> {
     }
     if let Some(n) = r.int("max_bounces", 0, 16)? {
         s.max_bounces = n as u32;
+    }
+    if let Some(name) = r.string("engine")? {
+        s.engine = match name.as_str() {
+            "reference" => Engine::Reference,
+            "program" => Engine::Program,
+            other => return Err(r.err("engine", format!("must be \"reference\" or \"program\", got \"{other}\""))),
+        };
+    }
+    if let Some(name) = r.string("march")? {
+        s.march = match name.as_str() {
+            "hart" => MarchMode::Hart,
+            "relaxed" => MarchMode::Relaxed,
+            other => return Err(r.err("march", format!("must be \"hart\" or \"relaxed\", got \"{other}\""))),
+        };
     }
     Ok(s)
 }

@@ -3,7 +3,8 @@
 
 use glam::Vec3;
 use spheretrace_render::{
-    AmbientOcclusion, Background, Camera, Epsilon, Fog, Light, NormalMethod, Projection, Settings, ShadowMode,
+    AmbientOcclusion, Background, Camera, Engine, Epsilon, Fog, Light, MarchMode, NormalMethod, Projection, Settings,
+    ShadowMode,
 };
 use spheretrace_scene::{default_lights, load_str, load_str_detailed, parse_set, ErrorKind, LoadOptions, ParamInfo};
 
@@ -105,6 +106,8 @@ fn settings_cover_every_key() {
             fog: #{ color: [0.5, 0.5, 0.5], density: 0.02 },
             ambient: 0.2,
             max_bounces: 4,
+            engine: "program",
+            march: "relaxed",
         });
         sphere(1)
         "#,
@@ -123,7 +126,8 @@ fn settings_cover_every_key() {
             background: Background::Solid(Vec3::new(0.1, 0.2, 0.3)),
             ambient: Vec3::splat(0.2),
             max_bounces: 4,
-            ..Settings::default()
+            engine: Engine::Program,
+            march: MarchMode::Relaxed,
         }
     );
 }
