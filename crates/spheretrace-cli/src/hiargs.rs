@@ -88,6 +88,9 @@ pub struct RenderJob {
     pub output: PathBuf,
     pub aovs: Vec<AovOutput>,
     pub quiet: bool,
+    /// `--march` and `--engine` overrides, applied to every (re)loaded scene.
+    pub march: Option<spheretrace_render::MarchMode>,
+    pub engine: Option<spheretrace_render::Engine>,
     /// `--watch`: the scene file to poll, with the `--set` values to reload it with.
     pub watch: Option<(PathBuf, Vec<String>)>,
 }
@@ -169,7 +172,15 @@ impl RenderJob {
             }
             Err(e) => return Err(e),
         };
-        Ok(RenderJob { scene_name, scene, options, output: args.output, aovs, quiet: args.quiet, watch })
+        let march = args.march.as_deref().map(|m| match m {
+            "relaxed" => spheretrace_render::MarchMode::Relaxed,
+            _ => spheretrace_render::MarchMode::Hart,
+        });
+        let engine = args.engine.as_deref().map(|e| match e {
+            "program" => spheretrace_render::Engine::Program,
+            _ => spheretrace_render::Engine::Reference,
+        });
+        Ok(RenderJob { scene_name, scene, options, output: args.output, aovs, quiet: args.quiet, march, engine, watch })
     }
 }
 

@@ -113,6 +113,14 @@ pub struct RenderArgs {
     #[command(flatten)]
     pub params: ParamArgs,
 
+    /// Marching: hart (plain sphere tracing) or relaxed (over-relaxation with a safe fallback) [default: the scene's].
+    #[arg(long, value_name = "MODE", value_parser = ["hart", "relaxed"])]
+    pub march: Option<String>,
+
+    /// Field evaluator: reference (tree interpreter) or program (compiled) [default: the scene's].
+    #[arg(long, value_name = "ENGINE", value_parser = ["reference", "program"])]
+    pub engine: Option<String>,
+
     /// Re-render whenever the scene file changes (live preview); stop with Ctrl-C.
     ///
     /// Errors in the edited script are printed and the previous image is

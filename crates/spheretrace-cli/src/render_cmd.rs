@@ -52,6 +52,14 @@ fn watch(job: &RenderJob, path: &Path, sets: &[String]) -> Result<()> {
 }
 
 fn render_once(job: &RenderJob, scene: &Scene) -> Result<()> {
+    let mut scene = scene.clone();
+    if let Some(m) = job.march {
+        scene.settings.march = m;
+    }
+    if let Some(e) = job.engine {
+        scene.settings.engine = e;
+    }
+    let scene = &scene;
     let progress = Progress::new(job.quiet);
     let start = Instant::now();
     let (frame, stats) = render(scene, &job.options, &|done, total| progress.update(done, total))

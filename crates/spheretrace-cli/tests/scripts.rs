@@ -205,3 +205,28 @@ fn watch_re_renders_when_the_scene_changes() {
     child.kill().unwrap();
     child.wait().unwrap();
 }
+
+#[test]
+fn march_and_engine_flags_keep_the_image() {
+    let dir = tempfile::tempdir().unwrap();
+    let read_depth = |p: &Path| -> Vec<f32> {
+        let bytes = std::fs::read(p).unwrap();
+        npyz::NpyFile::new(&bytes[..]).unwrap().into_vec().unwrap()
+    };
+    let mut masks = Vec::new();
+    for extra in [&[][..], &["--march", "relaxed"][..], &["--engine", "program"][..]] {
+        let out = dir.path().join("o.png");
+        let depth = dir.path().join("d.npy");
+        let mut args = vec!["render", "spheres", "-o", s(&out), "--width", "48", "--height", "32", "--quiet"];
+        let aov = format!("depth={}", s(&depth));
+        args.extend(["--aov", &aov]);
+        args.extend(extra);
+        let r = spheretrace(&args);
+        assert!(r.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&r.stderr));
+        masks.push(read_depth(&depth).iter().map(|d| d.is_finite()).collect::<Vec<_>>());
+    }
+    assert_eq!(masks[0], masks[1], "relaxed marching changes the hit mask");
+    assert_eq!(masks[0], masks[2], "the program engine changes the hit mask");
+    let r = spheretrace(&["render", "-o", s(&dir.path().join("x.png")), "--march", "fast"]);
+    assert!(!r.status.success());
+}
