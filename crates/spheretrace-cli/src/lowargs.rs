@@ -71,8 +71,8 @@ pub enum Command {
         sidecar FILE.npy.json with the bounds, resolution, source and Lipschitz estimate. \
         Load it in scenes with grid(\"FILE.npy\").")]
     Bake(BakeArgs),
-    /// Turn a triangle mesh (.obj, .stl) into a signed distance grid (.npy + .json sidecar).
-    #[command(long_about = "Turn a triangle mesh (.obj or .stl) into a signed distance grid: the \
+    /// Turn a triangle mesh (.obj, .stl, .ply) into a signed distance grid (.npy + .json sidecar).
+    #[command(long_about = "Turn a triangle mesh (.obj, .stl or .ply) into a signed distance grid: the \
         exact distance to the triangles (through a BVH), signed by the generalised winding number \
         so that slightly open meshes still work. Degenerate and non-finite triangles are dropped \
         and reported.")]
@@ -230,7 +230,7 @@ pub struct BakeArgs {
 
 #[derive(Debug, Args)]
 pub struct ImportArgs {
-    /// The mesh: FILE.obj or FILE.stl.
+    /// The mesh: FILE.obj, FILE.stl or FILE.ply.
     #[arg(value_name = "MESH")]
     pub mesh: PathBuf,
 

@@ -139,7 +139,7 @@ pub fn bake_fn(
             *o = f(Grid::position(dims, bounds, [i, j, k]));
         }
         let d = done.fetch_add(1, Ordering::Relaxed) + 1;
-        if d % every == 0 || d == rows {
+        if d.is_multiple_of(every) || d == rows {
             progress(d, rows);
         }
     });

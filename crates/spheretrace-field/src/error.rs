@@ -61,7 +61,7 @@ pub enum FieldError {
     GridTooLarge { dims: [usize; 3], max: usize },
 
     // --- meshes -------------------------------------------------------------------
-    #[error("{}: unsupported mesh format (read: .obj, .stl)", path.display())]
+    #[error("{}: unsupported mesh format (read: .obj, .stl, .ply)", path.display())]
     MeshFormat { path: PathBuf },
     #[error("{}: {reason}", path.display())]
     MeshParse { path: PathBuf, reason: String },

@@ -178,6 +178,36 @@ fn icosphere_obj_and_stl_match_the_sphere() {
     }
 }
 
+/// An ASCII PLY icosphere (quads and triangles mixed in) reads like the
+/// OBJ version.
+#[test]
+fn ply_meshes_load() {
+    let dir = tempfile::tempdir().unwrap();
+    let (v, f) = icosphere(2);
+    let mut text = format!(
+        "ply\nformat ascii 1.0\nelement vertex {}\nproperty float x\nproperty float y\nproperty float z\n\
+         element face {}\nproperty list uchar int vertex_indices\nend_header\n",
+        v.len(),
+        f.len()
+    );
+    for p in &v {
+        text += &format!("{} {} {}\n", p.x, p.y, p.z);
+    }
+    for t in &f {
+        text += &format!("3 {} {} {}\n", t[0], t[1], t[2]);
+    }
+    std::fs::write(tmp(&dir, "ball.ply"), text).unwrap();
+    write_obj(&tmp(&dir, "ball.obj"), &v, &f);
+    let (ply, report) = load_mesh(&tmp(&dir, "ball.ply")).unwrap();
+    assert!(report.is_clean(), "{report}");
+    let (obj, _) = load_mesh(&tmp(&dir, "ball.obj")).unwrap();
+    let (a, b) = (MeshSdf::new(&ply), MeshSdf::new(&obj));
+    for p in [Vec3::ZERO, Vec3::new(0.3, 1.4, -0.2), Vec3::new(2.0, 0.0, 0.0)] {
+        assert!((a.distance(p) - b.distance(p)).abs() < 1e-5, "{p}");
+    }
+    assert!(a.distance(Vec3::ZERO) < -0.9);
+}
+
 #[test]
 fn cube_mesh_matches_the_box_exactly() {
     let dir = tempfile::tempdir().unwrap();
@@ -289,8 +319,19 @@ fn unusable_meshes_are_errors() {
     let e = load_mesh(&tmp(&dir, "flat.obj")).unwrap_err();
     assert!(matches!(&e, FieldError::NoTriangles { report, .. } if report.degenerate == 1), "{e}");
     assert!(e.to_string().contains("1 degenerate"), "{e}");
-    let e = load_mesh(&tmp(&dir, "model.ply")).unwrap_err();
+    let e = load_mesh(&tmp(&dir, "model.3ds")).unwrap_err();
     assert!(matches!(e, FieldError::MeshFormat { .. }), "{e}");
+    std::fs::write(tmp(&dir, "junk.ply"), "ply\nformat nonsense\n").unwrap();
+    let e = load_mesh(&tmp(&dir, "junk.ply")).unwrap_err();
+    assert!(matches!(e, FieldError::MeshParse { .. }), "{e}");
+    // A header that promises a billion vertices: an error, not an allocation.
+    std::fs::write(
+        tmp(&dir, "huge.ply"),
+        "ply\nformat binary_little_endian 1.0\nelement vertex 1000000000\nproperty float x\n\
+         property float y\nproperty float z\nend_header\n\0\0\0\0",
+    )
+    .unwrap();
+    assert!(load_mesh(&tmp(&dir, "huge.ply")).is_err());
     let e = load_mesh(&tmp(&dir, "missing.obj")).unwrap_err();
     assert!(matches!(e, FieldError::Io { .. }), "{e}");
     // A binary STL whose header promises more triangles than it holds.

@@ -804,12 +804,12 @@ fn files(b: &mut Builder) {
         let g = c.state().assets.grid(&name, Some((min, max)))?;
         c.finish(spheretrace_core::Shape::grid(g))
     });
-    let mesh_summary = "A triangle mesh (`.obj` or `.stl`) as a signed distance field, baked at load to a grid of 64 samples along the longest axis of its padded box (faster to render than the mesh itself at equal quality). Degenerate or NaN triangles are dropped with a warning; the sign comes from the generalised winding number, so small holes are tolerated. The path is relative to the scene file and must stay inside its folder.";
+    let mesh_summary = "A triangle mesh (`.obj`, `.stl` or `.ply`) as a signed distance field, baked at load to a grid of 64 samples along the longest axis of its padded box (faster to render than the mesh itself at equal quality). Degenerate or NaN triangles are dropped with a warning; the sign comes from the generalised winding number, so small holes are tolerated. The path is relative to the scene file and must stay inside its folder.";
     b.extra(
         "mesh",
         Group::Primitive,
         false,
-        &[("path", Ty::Str, "`.obj` or `.stl` file")],
+        &[("path", Ty::Str, "`.obj`, `.stl` or `.ply` file")],
         "shape",
         mesh_summary,
         |c| mesh(c, crate::assets::DEFAULT_MESH_RESOLUTION),
@@ -819,7 +819,7 @@ fn files(b: &mut Builder) {
         Group::Primitive,
         false,
         &[
-            ("path", Ty::Str, "`.obj` or `.stl` file"),
+            ("path", Ty::Str, "`.obj`, `.stl` or `.ply` file"),
             (
                 "resolution",
                 Ty::Int,

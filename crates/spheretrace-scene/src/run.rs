@@ -101,7 +101,7 @@ fn engine(limits: &Limits, out: crate::PrintFn, name: &str, paused: Rc<Cell<Dura
     engine.on_var(move |_, _, ctx| {
         let n = accesses.get().wrapping_add(1);
         accesses.set(n);
-        if n % 1024 == 0 {
+        if n.is_multiple_of(1024) {
             for (_, _, v) in ctx.scope().iter_raw() {
                 check_sizes(v, sizes)?;
             }

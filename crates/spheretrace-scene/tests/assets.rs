@@ -216,8 +216,8 @@ fn missing_and_malformed_files_give_clear_errors() {
     let e = load_err(dir.path(), "mesh(\"model.obj\")");
     assert_eq!(e.kind(), ErrorKind::Asset, "{e}");
     assert!(e.message().contains("model.obj"), "{e}");
-    std::fs::write(dir.path().join("model.ply"), b"ply\n").unwrap();
-    let e = load_err(dir.path(), "mesh(\"model.ply\")");
+    std::fs::write(dir.path().join("model.3ds"), b"3ds\n").unwrap();
+    let e = load_err(dir.path(), "mesh(\"model.3ds\")");
     assert!(e.message().contains("unsupported mesh format"), "{e}");
     // Only NaN triangles: nothing left is an error, not an empty shape.
     std::fs::write(dir.path().join("nan.obj"), "v nan 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();

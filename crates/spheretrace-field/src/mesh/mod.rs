@@ -167,6 +167,7 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, MeshReport)> {
     let (vertices, faces) = match ext.as_deref() {
         Some("obj") => read_obj(path)?,
         Some("stl") => read_stl(path)?,
+        Some("ply") => read_ply(path)?,
         _ => return Err(FieldError::MeshFormat { path: path.to_path_buf() }),
     };
     let (mesh, report) = Mesh::from_indexed(&vertices, &faces);
@@ -195,6 +196,43 @@ fn read_obj(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
         faces.extend(
             m.mesh.indices.chunks_exact(3).map(|t| [base + t[0] as usize, base + t[1] as usize, base + t[2] as usize]),
         );
+    }
+    Ok((vertices, faces))
+}
+
+/// Reads a PLY file (ASCII or binary) with `ply-rs-bw`: the `vertex`
+/// element's `x`, `y`, `z` and the `face` element's `vertex_indices` (or
+/// `vertex_index`) lists, fan-triangulated. The parser caps its
+/// preallocation, so a header promising huge counts cannot exhaust memory.
+fn read_ply(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
+    use ply_rs_bw::parser::Parser;
+    use ply_rs_bw::ply::{DefaultElement, Property};
+    let bad = |reason: String| FieldError::MeshParse { path: path.to_path_buf(), reason };
+    let file = std::fs::File::open(path).map_err(io(path))?;
+    let mut reader = std::io::BufReader::new(file);
+    let ply = Parser::<DefaultElement>::new().read_ply(&mut reader).map_err(|e| bad(format!("PLY: {e}")))?;
+    let verts = ply.payload.get("vertex").ok_or_else(|| bad("PLY: no `vertex` element".into()))?;
+    let mut vertices = Vec::with_capacity(verts.len());
+    for (i, v) in verts.iter().enumerate() {
+        let coord = |k: &str| {
+            v.get(k)
+                .and_then(Property::to_f32_lossy)
+                .ok_or_else(|| bad(format!("PLY: vertex {i} has no numeric `{k}`")))
+        };
+        vertices.push(Vec3::new(coord("x")?, coord("y")?, coord("z")?));
+    }
+    let mut faces = Vec::new();
+    if let Some(list) = ply.payload.get("face") {
+        for (i, f) in list.iter().enumerate() {
+            let idx = f
+                .get("vertex_indices")
+                .or_else(|| f.get("vertex_index"))
+                .and_then(Property::to_u32_list)
+                .ok_or_else(|| bad(format!("PLY: face {i} has no `vertex_indices` list")))?;
+            for k in 1..idx.len().saturating_sub(1) {
+                faces.push([idx[0] as usize, idx[k] as usize, idx[k + 1] as usize]);
+            }
+        }
     }
     Ok((vertices, faces))
 }
