@@ -8,7 +8,8 @@
 //! a panic or a huge allocation.
 //!
 //! Accepted: dtype `'<f4'` (and `'<f8'`, converted to f32), C order,
-//! rank 3, shape `(nz, ny, nx)`; the data must be exactly
+//! rank 3, shape `(nz, ny, nx)` for grids ([`read_npy`]; any rank with
+//! [`read_npy_any`]); the data must be exactly
 //! `nz·ny·nx·itemsize` bytes.
 
 use std::fs::File;
@@ -58,19 +59,29 @@ impl Dtype {
 #[derive(Debug)]
 struct Header {
     dtype: Dtype,
-    /// `(nz, ny, nx)` as in the file.
-    shape: [usize; 3],
+    /// As in the file (`(nz, ny, nx)` for a grid).
+    shape: Vec<usize>,
 }
 
 /// Reads a rank-3 float `.npy` file: returns `[nx, ny, nz]` and the
 /// samples in `[z][y][x]` order (x fastest).
 pub fn read_npy(path: &Path, limits: &Limits) -> Result<([usize; 3], Vec<f32>)> {
+    let (shape, data) = read(path, limits, Some(3))?;
+    Ok(([shape[2], shape[1], shape[0]], data))
+}
+
+/// Reads a float `.npy` file of any rank, as strictly as [`read_npy`]:
+/// returns the shape as in the file and the values in C order.
+pub fn read_npy_any(path: &Path, limits: &Limits) -> Result<(Vec<usize>, Vec<f32>)> {
+    read(path, limits, None)
+}
+
+fn read(path: &Path, limits: &Limits, rank: Option<usize>) -> Result<(Vec<usize>, Vec<f32>)> {
     let file = File::open(path).map_err(io(path))?;
     let file_len = file.metadata().map_err(io(path))?.len();
     let mut reader = BufReader::with_capacity(1 << 20, file);
-    let header = read_header(path, &mut reader, file_len, limits)?;
-    let [nz, ny, nx] = header.shape;
-    let count = nx * ny * nz;
+    let header = read_header(path, &mut reader, file_len, limits, rank)?;
+    let count: usize = header.shape.iter().product();
     // Every size is checked: count <= max_samples and the file holds
     // exactly the data, so this allocation is what the file contains.
     let mut data = Vec::with_capacity(count);
@@ -95,10 +106,10 @@ pub fn read_npy(path: &Path, limits: &Limits) -> Result<([usize; 3], Vec<f32>)> 
         }
         left -= n;
     }
-    Ok(([nx, ny, nz], data))
+    Ok((header.shape, data))
 }
 
-fn read_header(path: &Path, r: &mut impl Read, file_len: u64, limits: &Limits) -> Result<Header> {
+fn read_header(path: &Path, r: &mut impl Read, file_len: u64, limits: &Limits, rank: Option<usize>) -> Result<Header> {
     let truncated = |what: &str| FieldError::Truncated { path: path.to_path_buf(), what: what.to_string() };
     let bad = |reason: String| FieldError::BadHeader { path: path.to_path_buf(), reason };
     let mut pre = [0u8; 8];
@@ -152,7 +163,7 @@ fn read_header(path: &Path, r: &mut impl Read, file_len: u64, limits: &Limits) -
     if fortran {
         return Err(FieldError::FortranOrder { path: path.to_path_buf() });
     }
-    if shape.len() != 3 {
+    if rank.is_some_and(|r| r != shape.len()) {
         return Err(FieldError::WrongRank { path: path.to_path_buf(), rank: shape.len(), shape });
     }
     let samples: u128 = shape.iter().map(|&n| n as u128).product();
@@ -169,7 +180,7 @@ fn read_header(path: &Path, r: &mut impl Read, file_len: u64, limits: &Limits) -
     if actual > expected {
         return Err(FieldError::ShapeMismatch { path: path.to_path_buf(), shape, expected, actual });
     }
-    Ok(Header { dtype, shape: [shape[0], shape[1], shape[2]] })
+    Ok(Header { dtype, shape })
 }
 
 #[derive(Default, Debug)]
