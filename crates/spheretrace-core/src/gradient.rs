@@ -58,31 +58,35 @@ fn gradient(shape: &Shape, p: Vec3, delta: f32) -> (f32, Vec3) {
             best.map_or((f32::INFINITY, Vec3::ZERO), |s| gradient(s, p, delta))
         }
         Node::Difference(a, b) => {
-            let (da, ga) = gradient(a, p, delta);
-            let (db, gb) = gradient(b, p, delta);
+            // Only the deciding side's gradient is needed.
+            let (da, db) = (a.distance(p), b.distance(p));
             if -db > da {
-                (-db, -gb)
+                let (d, g) = gradient(b, p, delta);
+                (-d, -g)
             } else {
-                (da, ga)
+                gradient(a, p, delta)
             }
         }
         Node::Smooth { op, a, b, k } => {
-            let (da, ga) = gradient(a, p, delta);
-            let (db, gb) = gradient(b, p, delta);
-            match op {
+            let (da, db) = (a.distance(p), b.distance(p));
+            let (v, h, sb) = match op {
                 BoolOp::Union => {
                     let (v, h) = smin(da, db, *k);
-                    (v, ga * h + gb * (1.0 - h))
+                    (v, h, 1.0)
                 }
                 BoolOp::Intersection => {
                     let (v, h) = smin(-da, -db, *k);
-                    (-v, ga * h + gb * (1.0 - h))
+                    (-v, h, 1.0)
                 }
                 BoolOp::Difference => {
                     let (v, h) = smin(-da, db, *k);
-                    (-v, ga * h - gb * (1.0 - h))
+                    (-v, h, -1.0)
                 }
-            }
+            };
+            // Outside the blend band one weight is zero: skip that side.
+            let ga = if h > 0.0 { gradient(a, p, delta).1 } else { Vec3::ZERO };
+            let gb = if h < 1.0 { gradient(b, p, delta).1 } else { Vec3::ZERO };
+            (v, ga * h + gb * (sb * (1.0 - h)))
         }
         Node::Chamfer { op, a, b, k } => {
             let (da, ga) = gradient(a, p, delta);
