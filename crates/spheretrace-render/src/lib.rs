@@ -33,6 +33,6 @@ pub mod shade;
 
 pub use camera::{Ray, RayGenerator};
 pub use frame::{Aov, Frame};
-pub use render::{render, Progress, RenderError, RenderOptions, RenderStats};
+pub use render::{render, render_geometry, Progress, RenderError, RenderOptions, RenderStats};
 pub use scene::*;
-pub use scenes::{builtin, builtin_names};
+pub use scenes::{builtin, builtin_names, lattice_shape, many_shape};

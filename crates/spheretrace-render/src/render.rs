@@ -126,6 +126,29 @@ pub fn render(
     opts: &RenderOptions,
     progress: Progress<'_>,
 ) -> Result<(Frame, RenderStats), RenderError> {
+    run(scene, opts, false, progress)
+}
+
+/// Renders only the geometry of `scene`: depth, normal, position and steps
+/// of the ray through each pixel centre, with no shading, shadows or
+/// materials (the frame's `color` and `material` are zero). `opts.spp` and
+/// `opts.adaptive` are ignored. This is what depth-and-normal benchmarks
+/// measure.
+pub fn render_geometry(
+    scene: &Scene,
+    opts: &RenderOptions,
+    progress: Progress<'_>,
+) -> Result<(Frame, RenderStats), RenderError> {
+    let opts = RenderOptions { spp: 1, adaptive: false, ..*opts };
+    run(scene, &opts, true, progress)
+}
+
+fn run(
+    scene: &Scene,
+    opts: &RenderOptions,
+    geometry: bool,
+    progress: Progress<'_>,
+) -> Result<(Frame, RenderStats), RenderError> {
     check_options(opts)?;
     let camera =
         RayGenerator::new(&scene.camera, opts.width, opts.height).map_err(|e| RenderError::BadScene(e.to_string()))?;
@@ -140,7 +163,7 @@ pub fn render(
         Engine::Program => Some(FieldPrograms::compile(&scene.shape)),
         Engine::Reference => None,
     };
-    let job = Job { scene, camera, lights, opts: *opts, programs };
+    let job = Job { scene, camera, lights, opts: *opts, programs, geometry };
 
     match opts.threads {
         None => Ok(job.run(progress)),
@@ -241,6 +264,8 @@ struct Job<'a> {
     opts: RenderOptions,
     /// Compiled once and shared by every tile ([`Engine::Program`]).
     programs: Option<FieldPrograms>,
+    /// Depth and normals only ([`render_geometry`]).
+    geometry: bool,
 }
 
 impl Job<'_> {
@@ -326,7 +351,8 @@ impl Job<'_> {
         for j in tile.y0..tile.y0 + tile.h {
             for i in tile.x0..tile.x0 + tile.w {
                 let sample = if spp == 1 {
-                    let s = shader.primary(&self.camera.pixel_ray(i, j));
+                    let ray = self.camera.pixel_ray(i, j);
+                    let s = if self.geometry { shader.probe(&ray) } else { shader.primary(&ray) };
                     stats.primary_rays += 1;
                     stats.primary_steps += s.steps as u64;
                     s

@@ -6,18 +6,20 @@
 //! | `spheres` | a sphere of radius 1 and a box beside it |
 //! | `figure1` | a sphere above a ground plane, like Figure 1 of the paper |
 //! | `csg`     | a sphere intersected with a box, minus three cylinders along the axes |
+//! | `many`    | benchmark (b): 64 spheres of radius 0.15 at {−1, −⅓, ⅓, 1}³, a plain union |
+//! | `lattice` | benchmark (c): 10,000 primitives (spheres and boxes) in two staggered 100 × 50 layers |
 //!
 //! Every scene uses two lights, a warm key (directional, the sun) and a cool
 //! fill (point).
 
 use glam::Vec3;
-use spheretrace_core::{capsule, cuboid, cylinder, plane, round_box, sphere, torus, Material, Shape};
+use spheretrace_core::{capsule, cuboid, cylinder, plane, round_box, sphere, torus, union, Material, Shape};
 
 use crate::scene::{Background, Camera, Light, Projection, Scene, Settings};
 
 /// The names accepted by [`builtin`], `default` first.
 pub fn builtin_names() -> &'static [&'static str] {
-    &["default", "spheres", "figure1", "csg"]
+    &["default", "spheres", "figure1", "csg", "many", "lattice"]
 }
 
 /// The built-in scene called `name`, or `None`.
@@ -27,6 +29,8 @@ pub fn builtin(name: &str) -> Option<Scene> {
         "spheres" => Some(spheres()),
         "figure1" => Some(figure1()),
         "csg" => Some(csg()),
+        "many" => Some(many()),
+        "lattice" => Some(lattice()),
         _ => None,
     }
 }
@@ -150,6 +154,61 @@ fn csg() -> Scene {
     Scene {
         shape,
         camera: look(Vec3::new(0.0, 1.5, 5.0), Vec3::ZERO, 40.0),
+        lights: two_lights(0.05),
+        settings: settings(),
+    }
+}
+
+/// The shape of benchmark (b): 64 spheres of radius 0.15 centred at
+/// {−1, −⅓, ⅓, 1}³, one flat union (no hierarchy to help the renderer).
+pub fn many_shape() -> Shape {
+    let c = [-1.0, -1.0 / 3.0, 1.0 / 3.0, 1.0];
+    let mut v = Vec::with_capacity(64);
+    for &z in &c {
+        for &y in &c {
+            for &x in &c {
+                v.push(sphere(0.15).translate(x, y, z));
+            }
+        }
+    }
+    union(v)
+}
+
+fn many() -> Scene {
+    Scene {
+        shape: many_shape().color(0.85, 0.45, 0.15),
+        camera: look(Vec3::new(2.6, 2.0, 4.2), Vec3::ZERO, 40.0),
+        lights: two_lights(0.05),
+        settings: settings(),
+    }
+}
+
+/// The shape of benchmark (c): 10,000 primitives in one flat union, two
+/// layers of 100 × 50 at spacing 0.04 in x and y, the back layer (z = −0.03)
+/// shifted by half a cell so that it fills the gaps of the front one
+/// (z = 0.03). Spheres (radius 0.022) and boxes (half size 0.016)
+/// alternate like a checkerboard. The whole lattice lies in
+/// [−2.02, 2.02] × [−1.02, 1.02] × [−0.06, 0.06].
+pub fn lattice_shape() -> Shape {
+    let mut v = Vec::with_capacity(10_000);
+    for layer in 0..2 {
+        let (shift, z) = if layer == 0 { (0.0, 0.03) } else { (0.02, -0.03) };
+        for j in 0..50 {
+            for i in 0..100 {
+                let x = -1.98 + 0.04 * i as f32 + shift;
+                let y = -0.98 + 0.04 * j as f32 + shift;
+                let s = if (i + j + layer) % 2 == 0 { sphere(0.022) } else { cuboid(Vec3::splat(0.016)) };
+                v.push(s.translate(x, y, z));
+            }
+        }
+    }
+    union(v)
+}
+
+fn lattice() -> Scene {
+    Scene {
+        shape: lattice_shape().color(0.3, 0.55, 0.85),
+        camera: look(Vec3::new(0.8, -0.9, 3.2), Vec3::ZERO, 50.0),
         lights: two_lights(0.05),
         settings: settings(),
     }
