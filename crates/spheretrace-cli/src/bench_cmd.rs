@@ -9,15 +9,44 @@ use anyhow::{Context, Result};
 use spheretrace_core::glam::Vec3;
 use spheretrace_core::program::{Backend, Evaluator, Program};
 use spheretrace_core::{Aabb, Shape};
-use spheretrace_render::{render, Engine, MarchMode, RenderStats};
+use spheretrace_render::march::{Field, PreparedField};
+use spheretrace_render::{render, render_geometry, Camera, Engine, MarchMode, Projection, RenderStats, Scene};
 
 use crate::hiargs::BenchJob;
 use crate::report;
 
-/// Points of the evaluation benchmark.
-const EVAL_POINTS: usize = 1 << 18;
+/// Point evaluations of the evaluation benchmark per evaluator, at most:
+/// fewer points for larger programs, so that every table takes about as
+/// long.
+const EVAL_WORK: usize = 1 << 23;
+
+/// An orthographic camera looking along −z at the middle of `shape`'s
+/// box, framing it with a 5% margin; `None` for an unbounded shape.
+pub fn front_ortho(shape: &Shape, width: u32, height: u32) -> Option<Camera> {
+    let b = shape.bounds();
+    if !(b.min.is_finite() && b.max.is_finite()) {
+        return None;
+    }
+    let c = 0.5 * (b.min + b.max);
+    let size = b.max - b.min;
+    let aspect = width as f32 / height as f32;
+    let h = 1.05 * size.y.max(size.x / aspect).max(1e-3);
+    Some(Camera {
+        eye: Vec3::new(c.x, c.y, b.max.z + 1.0 + size.z),
+        target: c,
+        up: Vec3::Y,
+        projection: Projection::Orthographic { height: h },
+    })
+}
 
 pub fn run(job: &BenchJob, out: &mut dyn Write) -> Result<()> {
+    for (name, scene) in &job.scenes {
+        bench_scene(job, name, scene, out)?;
+    }
+    Ok(())
+}
+
+fn bench_scene(job: &BenchJob, name: &str, scene: &Scene, out: &mut dyn Write) -> Result<()> {
     let o = &job.options;
     let threads = match o.threads {
         Some(n) => n.to_string(),
@@ -25,27 +54,30 @@ pub fn run(job: &BenchJob, out: &mut dyn Write) -> Result<()> {
     };
     writeln!(
         out,
-        "bench: scene '{}', {}x{}, {}x{} spp{}, threads: {threads}, {} runs per mode",
-        job.scene_name,
+        "bench: scene '{name}', {}x{}, {}{}, {} camera, threads: {threads}, {} runs per mode",
         o.width,
         o.height,
-        o.spp,
-        o.spp,
-        if o.adaptive { " (adaptive)" } else { "" },
+        if job.geometry { "depth and normals only".to_string() } else { format!("{}x{} spp", o.spp, o.spp) },
+        if o.adaptive && !job.geometry { " (adaptive)" } else { "" },
+        match scene.camera.projection {
+            Projection::Orthographic { .. } => "orthographic",
+            Projection::Perspective { .. } => "perspective",
+        },
         job.repeat
     )?;
     let modes: Vec<(Engine, MarchMode)> =
-        MarchMode::ALL.iter().flat_map(|&m| Engine::ALL.iter().map(move |&e| (e, m))).collect();
+        job.marches.iter().flat_map(|&m| job.engines.iter().map(move |&e| (e, m))).collect();
     let mut runs: Vec<Vec<(Duration, RenderStats)>> = vec![Vec::new(); modes.len()];
     for k in 1..=job.repeat {
         let mut line = format!("  run {k}/{}:", job.repeat);
         for (i, &(engine, march)) in modes.iter().enumerate() {
-            let mut scene = job.scene.clone();
+            let mut scene = scene.clone();
             scene.settings.engine = engine;
             scene.settings.march = march;
             let start = Instant::now();
-            let (_, stats) = render(&scene, o, &|_, _| {})
-                .with_context(|| format!("rendering scene '{}' failed", job.scene_name))?;
+            let (_, stats) =
+                if job.geometry { render_geometry(&scene, o, &|_, _| {}) } else { render(&scene, o, &|_, _| {}) }
+                    .with_context(|| format!("rendering scene '{name}' failed"))?;
             let elapsed = start.elapsed();
             line += &format!(" {} {} {}", engine.name(), march.name(), report::duration(elapsed));
             runs[i].push((elapsed, stats));
@@ -75,17 +107,22 @@ pub fn run(job: &BenchJob, out: &mut dyn Write) -> Result<()> {
             median.as_secs_f64() / base.as_secs_f64(),
         )?;
     }
-    eval_bench(&job.scene.shape, job.repeat, out)
+    if job.eval {
+        eval_bench(&scene.shape, job.repeat, out)?;
+    }
+    Ok(())
 }
 
-/// Distances at [`EVAL_POINTS`] points of the shape's box (clipped to
+/// Distances at up to 2^18 points of the shape's box (clipped to
 /// ±10) by every evaluator, one thread, best of `repeat`.
 fn eval_bench(shape: &Shape, repeat: u32, out: &mut dyn Write) -> Result<()> {
     let b = shape.bounds().intersection(&Aabb::symmetric(Vec3::splat(10.0)));
     let b = if b.is_empty() { Aabb::symmetric(Vec3::ONE) } else { b };
     // A fixed low-discrepancy sequence: the same points every run.
     let frac = |x: f64| (x - x.floor()) as f32;
-    let pts: Vec<Vec3> = (0..EVAL_POINTS)
+    let program = Program::compile(shape);
+    let n = (EVAL_WORK / program.instructions().len().max(1)).clamp(1 << 10, 1 << 18);
+    let pts: Vec<Vec3> = (0..n)
         .map(|i| {
             let i = i as f64 + 0.5;
             let u = Vec3::new(frac(i * 0.819_172_513), frac(i * 0.671_043_607), frac(i * 0.549_700_477));
@@ -94,9 +131,8 @@ fn eval_bench(shape: &Shape, repeat: u32, out: &mut dyn Write) -> Result<()> {
         .collect();
     let (x, y, z): (Vec<f32>, Vec<f32>, Vec<f32>) =
         (pts.iter().map(|p| p.x).collect(), pts.iter().map(|p| p.y).collect(), pts.iter().map(|p| p.z).collect());
-    let program = Program::compile(shape);
     let best = |f: &mut dyn FnMut(&mut [f32])| {
-        let mut buf = vec![0.0f32; EVAL_POINTS];
+        let mut buf = vec![0.0f32; n];
         let mut best = Duration::MAX;
         for _ in 0..repeat {
             let start = Instant::now();
@@ -127,9 +163,22 @@ fn eval_bench(shape: &Shape, repeat: u32, out: &mut dyn Write) -> Result<()> {
         let mut e = Evaluator::with_backend(backend).expect("listed as available");
         rows.push((format!("program batch {}", backend.name()), best(&mut |o| e.eval_batch(&program, &x, &y, &z, o))));
     }
+    // Pruned: the marcher's field, which evaluates only the objects of the
+    // root union whose boxes are nearer than the best value so far (through
+    // the hierarchy for large unions).
+    let prepared = PreparedField::new(shape, true);
+    let mut field = Field::prepared(&prepared);
+    rows.push((
+        "program pruned (D/L)".into(),
+        best(&mut |o| {
+            for (o, p) in o.iter_mut().zip(&pts) {
+                *o = field.distance(*p);
+            }
+        }),
+    ));
     writeln!(
         out,
-        "point evaluation, {EVAL_POINTS} points, 1 thread, {} instructions ({} fallback):",
+        "point evaluation, {n} points, 1 thread, {} instructions ({} fallback):",
         program.instructions().len(),
         program.fallback_count()
     )?;
@@ -139,7 +188,7 @@ fn eval_bench(shape: &Shape, repeat: u32, out: &mut dyn Write) -> Result<()> {
             out,
             "  {name:<24} {:>10} {:>16} {:>7.2}x",
             report::duration(*d),
-            format!("{}points/s", report::rate(EVAL_POINTS as u64, *d)),
+            format!("{}points/s", report::rate(n as u64, *d)),
             base.as_secs_f64() / d.as_secs_f64()
         )?;
     }

@@ -104,10 +104,14 @@ pub struct AovOutput {
 
 /// `spheretrace bench`.
 pub struct BenchJob {
-    pub scene_name: String,
-    pub scene: Scene,
+    /// `(name, scene)` pairs, in order.
+    pub scenes: Vec<(String, Scene)>,
+    pub engines: Vec<spheretrace_render::Engine>,
+    pub marches: Vec<spheretrace_render::MarchMode>,
     pub options: RenderOptions,
     pub repeat: u32,
+    pub geometry: bool,
+    pub eval: bool,
 }
 
 impl HiArgs {
@@ -178,6 +182,7 @@ impl RenderJob {
         });
         let engine = args.engine.as_deref().map(|e| match e {
             "program" => spheretrace_render::Engine::Program,
+            "packet" => spheretrace_render::Engine::Packet,
             _ => spheretrace_render::Engine::Reference,
         });
         Ok(RenderJob { scene_name, scene, options, output: args.output, aovs, quiet: args.quiet, march, engine, watch })
@@ -196,8 +201,40 @@ impl BenchJob {
         if !(1..=MAX_REPEAT).contains(&args.repeat) {
             bail!("invalid --repeat {}: must be in 1..={MAX_REPEAT}", args.repeat);
         }
-        let scene = load_scene(&args.scene, &[])?;
-        Ok(BenchJob { scene_name: args.scene, scene, options, repeat: args.repeat })
+        use spheretrace_render::{Engine, MarchMode};
+        let names = if args.scene.is_empty() {
+            ["spheres", "many", "lattice", "default"].map(String::from).to_vec()
+        } else {
+            args.scene
+        };
+        let mut scenes = Vec::new();
+        for name in names {
+            let mut scene = load_scene(&name, &[])?;
+            if args.ortho {
+                scene.camera = crate::bench_cmd::front_ortho(&scene.shape, options.width, options.height)
+                    .with_context(|| format!("--ortho: scene '{name}' has an unbounded shape"))?;
+            }
+            scenes.push((name, scene));
+        }
+        let engines = if args.engine.is_empty() {
+            Engine::ALL.to_vec()
+        } else {
+            Engine::ALL.into_iter().filter(|e| args.engine.iter().any(|n| n == e.name())).collect()
+        };
+        let marches = if args.march.is_empty() {
+            MarchMode::ALL.to_vec()
+        } else {
+            MarchMode::ALL.into_iter().filter(|m| args.march.iter().any(|n| n == m.name())).collect()
+        };
+        Ok(BenchJob {
+            scenes,
+            engines,
+            marches,
+            options,
+            repeat: args.repeat,
+            geometry: args.geometry,
+            eval: !args.no_eval,
+        })
     }
 }
 

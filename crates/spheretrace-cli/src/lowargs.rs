@@ -117,8 +117,8 @@ pub struct RenderArgs {
     #[arg(long, value_name = "MODE", value_parser = ["hart", "relaxed"])]
     pub march: Option<String>,
 
-    /// Field evaluator: reference (tree interpreter) or program (compiled) [default: the scene's].
-    #[arg(long, value_name = "ENGINE", value_parser = ["reference", "program"])]
+    /// Field evaluator: reference (tree interpreter), program (compiled) or packet (compiled, 8-ray SIMD packets with per-tile pruning) [default: the scene's].
+    #[arg(long, value_name = "ENGINE", value_parser = ["reference", "program", "packet"])]
     pub engine: Option<String>,
 
     /// Re-render whenever the scene file changes (live preview); stop with Ctrl-C.
@@ -264,9 +264,33 @@ pub struct GridArgs {
 
 #[derive(Debug, Args)]
 pub struct BenchArgs {
-    /// The scene to render: a built-in scene name.
-    #[arg(long, value_name = "SCENE", default_value = "default")]
-    pub scene: String,
+    /// The scenes to render, comma-separated built-in names or scene scripts [default: spheres,many,lattice,default].
+    ///
+    /// The four default scenes are the fixed benchmark set: (a) `spheres`, a
+    /// sphere and a box; (b) `many`, 64 spheres; (c) `lattice`, 10,000
+    /// primitives; (d) `default`, with shadows, AO and a reflection.
+    #[arg(long, value_name = "SCENES", value_delimiter = ',')]
+    pub scene: Vec<String>,
+
+    /// Engines to compare, comma-separated [default: reference,program,packet].
+    #[arg(long, value_name = "ENGINES", value_delimiter = ',', value_parser = ["reference", "program", "packet"])]
+    pub engine: Vec<String>,
+
+    /// March modes to compare, comma-separated [default: hart,relaxed].
+    #[arg(long, value_name = "MODES", value_delimiter = ',', value_parser = ["hart", "relaxed"])]
+    pub march: Vec<String>,
+
+    /// Time depth-and-normal renders only (no shading, shadows or materials).
+    #[arg(long)]
+    pub geometry: bool,
+
+    /// Replace each scene's camera by an orthographic view along -z that frames the shape's bounding box.
+    #[arg(long)]
+    pub ortho: bool,
+
+    /// Skip the point-evaluation table.
+    #[arg(long)]
+    pub no_eval: bool,
 
     /// Image width in pixels.
     #[arg(long, value_name = "W", default_value_t = 1920)]

@@ -145,6 +145,11 @@ impl RayGenerator {
         }
     }
 
+    /// Whether rays are parallel (an orthographic camera).
+    pub fn is_orthographic(&self) -> bool {
+        self.orthographic
+    }
+
     /// The ray through the centre of pixel `(i, j)`.
     #[inline]
     pub fn pixel_ray(&self, i: u32, j: u32) -> Ray {

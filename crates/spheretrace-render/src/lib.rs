@@ -21,11 +21,13 @@
 //! assert_eq!(stats.primary_rays, 32 * 24);
 //! ```
 
+mod bvh;
 pub mod camera;
 pub mod font;
 pub mod frame;
 pub mod march;
 pub mod output;
+pub mod packet;
 pub mod render;
 pub mod scene;
 pub mod scenes;

@@ -26,16 +26,25 @@
 //!   [`GRAZING_FACTOR`]`·ε` of the surface (at pixel scale it *is* on the
 //!   silhouette), otherwise as a miss ([`Outcome::Exhausted`]).
 //! * **Refinement.** The ε test stops up to ε short of the surface (much
-//!   more along a grazing ray). After a hit, [`refine`] moves the point onto
-//!   the surface with safeguarded secant steps and, if one of them lands
+//!   more along a grazing ray). After a hit, the point moves onto the
+//!   surface with safeguarded secant steps and, if one of them lands
 //!   inside, a bracketed false-position search, so the reported depth is
 //!   within `1e-5·max(1, t)` of the true surface for exact fields whatever ε
-//!   was, and always on the outside of it.
+//!   was, and always on the outside of it ([`refine`]).
+//!
+//! The decisions live in one resumable state machine, [`Tracer`]: it asks
+//! for the field at some `t` and is fed the value, until it is done.
+//! [`march`] drives it one ray at a time; the packet marcher
+//! ([`crate::packet`]) drives eight at once with SIMD evaluations. Both
+//! therefore take the same steps wherever they see the same field values.
+
+use std::borrow::Cow;
 
 use glam::{Vec3, Vec3A};
 use spheretrace_core::program::{Evaluator, Program};
-use spheretrace_core::{Aabb, Node, Sample, Shape};
+use spheretrace_core::{Aabb, Material, Node, Sample, Shape};
 
+use crate::bvh::Bvh;
 use crate::camera::{Footprint, Ray};
 use crate::scene::{Epsilon, MarchMode, NormalMethod};
 
@@ -66,12 +75,151 @@ const MAX_BRACKET_STEPS: u32 = 24;
 /// found; the cap grows while the field proves linear along the ray.
 const MAX_SECANT_STRETCH: f32 = 8.0;
 
+/// Root unions with more children than this are searched through a
+/// bounding-volume hierarchy ([`crate::bvh`]) rather than child by child.
+const BVH_MIN_CHILDREN: usize = 8;
+/// A restriction to more children than this falls back to the hierarchy.
+const RESTRICT_MAX: usize = 32;
+
+/// What the marcher needs of a shape, prepared once per render and shared
+/// by every thread: the root union's children with their boxes and
+/// Lipschitz bounds, a hierarchy over them, and (for the compiled engines)
+/// their programs.
+#[derive(Clone, Debug)]
+pub struct PreparedField {
+    pub(crate) shape: Shape,
+    pub(crate) inv_lipschitz: f32,
+    pub(crate) bounds: Aabb,
+    /// The root union's children; empty when the root is not a union of
+    /// several.
+    pub(crate) children: Vec<Child>,
+    /// The children's boxes, for the hierarchy.
+    pub(crate) boxes: Vec<(Vec3A, Vec3A)>,
+    /// Present when there are more than [`BVH_MIN_CHILDREN`] children.
+    pub(crate) bvh: Option<Bvh>,
+    /// Material tags above the root union, innermost first: the material
+    /// of a child without its own.
+    pub(crate) root_materials: Vec<Material>,
+    /// Compiled programs: one per child, or one for the whole shape when
+    /// there are no children to cull.
+    pub(crate) programs: Option<Programs>,
+}
+
+#[derive(Clone, Debug)]
+pub(crate) struct Programs {
+    pub root: Option<Program>,
+    pub children: Vec<Program>,
+}
+
+/// A child of the root union, for culling.
+#[derive(Clone, Debug)]
+pub(crate) struct Child {
+    pub min: Vec3A,
+    pub max: Vec3A,
+    /// `1 / L` of this child alone: `min_i D_i/L_i` is a bound of the
+    /// union, so a twisted or displaced object slows the march only near
+    /// itself, not across the whole scene.
+    pub inv_lipschitz: f32,
+    pub shape: Shape,
+}
+
+fn inverse(l: f32) -> f32 {
+    if l.is_finite() && l > 0.0 {
+        1.0 / l
+    } else {
+        1.0
+    }
+}
+
+impl PreparedField {
+    /// Prepares `shape` for the reference evaluator (`compile == false`)
+    /// or for compiled programs.
+    pub fn new(shape: &Shape, compile: bool) -> PreparedField {
+        let mut root = shape;
+        let mut root_materials = Vec::new();
+        while let Node::Material { shape, material } = root.node() {
+            root_materials.push(*material);
+            root = shape;
+        }
+        root_materials.reverse();
+        let children: Vec<Child> = match root.node() {
+            Node::Union(v) if v.len() > 1 => v
+                .iter()
+                .map(|c| {
+                    let b = c.bounds();
+                    Child {
+                        min: b.min.into(),
+                        max: b.max.into(),
+                        inv_lipschitz: inverse(c.lipschitz()),
+                        shape: c.clone(),
+                    }
+                })
+                .collect(),
+            _ => Vec::new(),
+        };
+        let boxes: Vec<(Vec3A, Vec3A)> = children.iter().map(|c| (c.min, c.max)).collect();
+        let bvh = (children.len() > BVH_MIN_CHILDREN).then(|| Bvh::build(&boxes));
+        let programs = compile.then(|| Programs {
+            root: children.is_empty().then(|| Program::compile(shape)),
+            children: children.iter().map(|c| Program::compile(&c.shape)).collect(),
+        });
+        PreparedField {
+            shape: shape.clone(),
+            inv_lipschitz: inverse(shape.lipschitz()),
+            bounds: shape.bounds(),
+            children,
+            boxes,
+            bvh,
+            root_materials,
+            programs,
+        }
+    }
+
+    pub fn shape(&self) -> &Shape {
+        &self.shape
+    }
+
+    /// The shape's bounding box.
+    pub fn bounds(&self) -> Aabb {
+        self.bounds
+    }
+
+    /// Whether programs were compiled.
+    pub fn is_compiled(&self) -> bool {
+        self.programs.is_some()
+    }
+
+    /// `D_i(p) / L_i` of child `i` by the reference evaluator or its
+    /// program.
+    #[inline]
+    fn child_distance(&self, evaluator: &mut Evaluator, i: usize, p: Vec3) -> f32 {
+        let c = &self.children[i];
+        let d = match &self.programs {
+            Some(progs) => evaluator.eval_point(&progs.children[i], p),
+            None => c.shape.distance(p),
+        };
+        d * c.inv_lipschitz
+    }
+
+    /// The material of child `i` at `p` (its own tag, else the tags above
+    /// the root union), or of the whole shape when `i` is `None`.
+    pub(crate) fn material(&self, child: Option<usize>, p: Vec3) -> Material {
+        match child {
+            Some(i) => {
+                let own = self.children[i].shape.sample(p).material;
+                own.or(self.root_materials.first().copied()).unwrap_or_default()
+            }
+            None => self.shape.material_at(p),
+        }
+    }
+}
+
 /// The distance field as the marcher sees it: `D / L` (a lower bound of the
 /// distance to the surface), with the bounding box and an evaluation
 /// counter.
 ///
-/// The [`Shape`] is shared by every thread; each thread owns its `Field`,
-/// whose counter is its scratch state.
+/// The [`PreparedField`] is shared by every thread; each thread owns its
+/// `Field`, whose counter and lists are its scratch state.
 ///
 /// # Culling the top-level union
 ///
@@ -85,96 +233,80 @@ const MAX_SECANT_STRETCH: f32 = 8.0;
 /// exactly; for bounds it may be larger than the reference value but is
 /// still a bound. Each child's value is divided by its own Lipschitz bound
 /// rather than the scene's, so one twisted or displaced object does not
-/// shrink the steps everywhere. Normals use the culled field too (near a surface the
-/// nearest child is never skipped); materials use the reference
-/// [`Shape::sample`].
+/// shrink the steps everywhere. Unions of more than eight children are
+/// searched nearest-first through a bounding-volume hierarchy, and
+/// [`Field::restrict_to_segment`] collects the children along a ray from
+/// it, so the cost per step grows with the logarithm of the object count,
+/// not the count. Normals and materials use the child that decides the
+/// distance.
 ///
 /// # Engines
 ///
 /// [`Field::new`] evaluates distances with the reference interpreter;
-/// [`Field::compiled`] with the [`Program`]s of a [`FieldPrograms`] (one
-/// for the whole shape and one per child of the root union, so culling
-/// works the same), through a per-thread [`Evaluator`] the field owns.
-/// Programs agree with the reference within `1e-5·max(1, |d|)` (the
-/// conformance suite of spheretrace-core checks it), and exactly for the
-/// primitives, CSG and translations that make up most scenes.
+/// [`Field::prepared`] with whatever the [`PreparedField`] holds: the
+/// reference interpreter or the children's compiled [`Program`]s, through
+/// a per-thread [`Evaluator`] the field owns. Programs agree with the
+/// reference within `1e-5·max(1, |d|)` (the conformance suite of
+/// spheretrace-core checks it), and exactly for the primitives, CSG and
+/// translations that make up most scenes.
 #[derive(Debug)]
 pub struct Field<'a> {
-    shape: &'a Shape,
-    /// Compiled programs, or `None` for the reference evaluator.
-    programs: Option<&'a FieldPrograms>,
+    data: Cow<'a, PreparedField>,
     /// Per-thread scratch of the programs.
     evaluator: Evaluator,
-    inv_lipschitz: f32,
-    bounds: Aabb,
-    /// The root union's children with their boxes; empty when the root is
-    /// not a union.
-    children: Vec<CullChild<'a>>,
-    /// The children [`Field::distance`] looks at: all of them, or those
-    /// along the current segment.
-    active: Vec<CullChild<'a>>,
     /// Whether the root is a union worth culling.
     culling: bool,
+    /// While restricted: the children [`Field::distance`] looks at, in
+    /// child order.
+    active: Vec<u32>,
+    restricted: bool,
     /// Scratch: the active children's squared box distances at the current
     /// point.
     box_distances: Vec<f32>,
-    /// Scratch: the active child that decided the last culled distance.
-    winner: usize,
+    /// The child that decided the last culled distance.
+    winner: u32,
     evaluations: u64,
 }
 
 impl<'a> Field<'a> {
-    /// Wraps `shape`. A Lipschitz bound that is not finite and positive is
-    /// treated as 1 (the renderer rejects such shapes before getting here).
-    pub fn new(shape: &'a Shape) -> Field<'a> {
-        Field::build(shape, None)
+    /// Wraps `shape` for the reference evaluator. A Lipschitz bound that is
+    /// not finite and positive is treated as 1 (the renderer rejects such
+    /// shapes before getting here).
+    pub fn new(shape: &Shape) -> Field<'a> {
+        Field::build(Cow::Owned(PreparedField::new(shape, false)))
     }
 
-    /// Wraps `shape`, evaluating distances with `programs`, which must have
-    /// been compiled from this same shape ([`FieldPrograms::compile`]).
-    pub fn compiled(shape: &'a Shape, programs: &'a FieldPrograms) -> Field<'a> {
-        Field::build(shape, Some(programs))
+    /// A field over shared prepared data (one per thread).
+    pub fn prepared(data: &'a PreparedField) -> Field<'a> {
+        Field::build(Cow::Borrowed(data))
     }
 
-    fn build(shape: &'a Shape, programs: Option<&'a FieldPrograms>) -> Field<'a> {
-        let l = shape.lipschitz();
-        let inv_lipschitz = if l.is_finite() && l > 0.0 { 1.0 / l } else { 1.0 };
-        let children: Vec<CullChild<'a>> = culled_children(shape)
-            .iter()
-            .enumerate()
-            .map(|(index, c)| {
-                let b = c.bounds();
-                let l = c.lipschitz();
-                let inv_lipschitz = if l.is_finite() && l > 0.0 { 1.0 / l } else { 1.0 };
-                CullChild { min: b.min.into(), max: b.max.into(), inv_lipschitz, shape: c, index }
-            })
-            .collect();
-        if let Some(p) = programs {
-            assert_eq!(p.children.len(), children.len(), "FieldPrograms compiled from another shape");
-        }
-        let box_distances = vec![0.0; children.len()];
+    fn build(data: Cow<'a, PreparedField>) -> Field<'a> {
+        let n = data.children.len();
         Field {
-            shape,
-            programs,
+            culling: n > 0,
+            data,
             evaluator: Evaluator::new(),
-            inv_lipschitz,
-            bounds: shape.bounds(),
-            active: children.clone(),
-            culling: !children.is_empty(),
-            children,
-            box_distances,
-            winner: 0,
+            active: Vec::new(),
+            restricted: false,
+            box_distances: vec![0.0; n.min(BVH_MIN_CHILDREN)],
+            winner: u32::MAX,
             evaluations: 0,
         }
     }
 
-    pub fn shape(&self) -> &'a Shape {
-        self.shape
+    pub fn shape(&self) -> &Shape {
+        &self.data.shape
     }
 
     /// The shape's bounding box.
     pub fn bounds(&self) -> Aabb {
-        self.bounds
+        self.data.bounds
+    }
+
+    /// The prepared data.
+    pub fn data(&self) -> &PreparedField {
+        &self.data
     }
 
     /// `D(p) / L`: never larger than the distance from `p` to the surface
@@ -184,40 +316,56 @@ impl<'a> Field<'a> {
     #[inline]
     pub fn distance(&mut self, p: Vec3) -> f32 {
         self.evaluations += 1;
+        let data: &PreparedField = &self.data;
         if !self.culling {
-            let d = match self.programs.and_then(|progs| progs.root.as_ref()) {
+            let d = match data.programs.as_ref().and_then(|progs| progs.root.as_ref()) {
                 Some(root) => self.evaluator.eval_point(root, p),
-                None => self.shape.distance(p),
+                None => data.shape.distance(p),
             };
-            return d * self.inv_lipschitz;
+            return d * data.inv_lipschitz;
+        }
+        let q = Vec3A::from(p);
+        if !self.restricted {
+            if let Some(bvh) = &data.bvh {
+                let ev = &mut self.evaluator;
+                let (best, winner) = bvh.nearest(&data.boxes, q, |i| data.child_distance(ev, i as usize, p));
+                self.winner = winner;
+                return best;
+            }
         }
         // Box distances are true distances; compare them (squared, to save
         // the square roots) with D/L.
-        let q = Vec3A::from(p);
+        let n = if self.restricted { self.active.len() } else { data.children.len() };
+        if self.box_distances.len() < n {
+            self.box_distances.resize(n, 0.0);
+        }
+        let child = |k: usize| if self.restricted { self.active[k] as usize } else { k };
         let mut first = usize::MAX;
         let mut first_d2 = f32::INFINITY;
-        for (i, c) in self.active.iter().enumerate() {
+        for k in 0..n {
+            let c = &data.children[child(k)];
             let d = (c.min - q).max(q - c.max).max(Vec3A::ZERO);
             let d2 = d.length_squared();
-            self.box_distances[i] = d2;
+            self.box_distances[k] = d2;
             if d2 < first_d2 || first == usize::MAX {
-                (first, first_d2) = (i, d2);
+                (first, first_d2) = (k, d2);
             }
         }
-        let Some(c) = self.active.get(first) else {
+        if first == usize::MAX {
+            self.winner = u32::MAX;
             return f32::INFINITY;
-        };
-        let mut best = c.distance(self.programs, &mut self.evaluator, p);
+        }
+        let mut best = data.child_distance(&mut self.evaluator, child(first), p);
         let mut winner = first;
-        for (i, c) in self.active.iter().enumerate() {
-            if i != first && best > 0.0 && self.box_distances[i] < best * best {
-                let d = c.distance(self.programs, &mut self.evaluator, p);
+        for k in 0..n {
+            if k != first && best > 0.0 && self.box_distances[k] < best * best {
+                let d = data.child_distance(&mut self.evaluator, child(k), p);
                 if d < best {
-                    (best, winner) = (d, i);
+                    (best, winner) = (d, k);
                 }
             }
         }
-        self.winner = winner;
+        self.winner = child(winner) as u32;
         best
     }
 
@@ -235,29 +383,82 @@ impl<'a> Field<'a> {
         if !self.culling {
             return;
         }
+        let data: &PreparedField = &self.data;
         self.active.clear();
+        self.restricted = true;
         let pad = Vec3A::splat(pad.max(0.0));
-        for c in &self.children {
-            let b = Aabb::new((c.min - pad).into(), (c.max + pad).into());
-            if let Some((b0, b1)) = b.ray_interval(ray.origin, ray.dir) {
-                if b0 <= t1 && b1 >= t0 {
-                    self.active.push(c.clone());
+        let meets = |min: Vec3A, max: Vec3A| {
+            let b = Aabb::new((min - pad).into(), (max + pad).into());
+            matches!(b.ray_interval(ray.origin, ray.dir), Some((b0, b1)) if b0 <= t1 && b1 >= t0)
+        };
+        match &data.bvh {
+            Some(bvh) => {
+                for &i in &bvh.unbounded {
+                    let c = &data.children[i as usize];
+                    if meets(c.min, c.max) {
+                        self.active.push(i);
+                    }
+                }
+                bvh.collect(&data.boxes, meets, &mut self.active);
+                // Along a long list (a soft shadow's wide penumbra pad), the
+                // nearest-first search of the whole hierarchy is cheaper per
+                // step than the list, and its value (the full field) is
+                // just as safe.
+                if self.active.len() > RESTRICT_MAX {
+                    self.restricted = false;
+                }
+                self.active.sort_unstable();
+            }
+            None => {
+                for (i, c) in data.children.iter().enumerate() {
+                    if meets(c.min, c.max) {
+                        self.active.push(i as u32);
+                    }
                 }
             }
         }
     }
 
-    /// Lifts [`Field::restrict_to_segment`].
-    pub fn unrestrict(&mut self) {
-        if self.culling && self.active.len() != self.children.len() {
-            self.active.clone_from(&self.children);
-        }
+    /// Whether the current restriction left no object at all: the segment
+    /// meets nothing.
+    pub fn restricted_to_nothing(&self) -> bool {
+        self.restricted && self.active.is_empty()
     }
 
-    /// The raw field value and material at `p` (one evaluation).
+    /// Lifts [`Field::restrict_to_segment`].
+    pub fn unrestrict(&mut self) {
+        self.restricted = false;
+    }
+
+    /// The raw field value and material at `p` (one evaluation of the
+    /// whole tree by the reference evaluator).
     pub fn sample(&mut self, p: Vec3) -> Sample {
         self.evaluations += 1;
-        self.shape.sample(p)
+        self.data.shape.sample(p)
+    }
+
+    /// The material at `p`: that of the child of the root union that
+    /// decides the distance there (evaluating only that child), or the
+    /// whole shape's when the root is not a union.
+    pub fn material(&mut self, p: Vec3) -> Material {
+        self.material_of(p, None)
+    }
+
+    /// [`Field::material`], with the deciding child already known.
+    pub(crate) fn material_of(&mut self, p: Vec3, winner: Option<u32>) -> Material {
+        self.evaluations += 1;
+        if !self.culling {
+            return self.data.material(None, p);
+        }
+        let w = match winner {
+            Some(w) => w,
+            None => {
+                self.distance(p);
+                self.winner
+            }
+        };
+        let w = (w != u32::MAX).then_some(w as usize);
+        self.data.material(w, p)
     }
 
     /// The unit normal at `p` by `method`, or zero where the gradient
@@ -272,15 +473,16 @@ impl<'a> Field<'a> {
     pub fn normal(&mut self, p: Vec3, method: NormalMethod) -> Vec3 {
         let g = match method {
             NormalMethod::Central { delta } => {
-                let mut target = self.shape;
+                let mut winner = None;
                 if self.culling {
                     self.distance(p);
-                    if let Some(c) = self.active.get(self.winner) {
-                        target = c.shape;
-                    }
+                    winner = (self.winner != u32::MAX).then_some(self.winner as usize);
                 }
                 self.evaluations += 6;
-                target.gradient(p, delta)
+                match winner {
+                    Some(w) => self.data.children[w].shape.gradient(p, delta),
+                    None => self.data.shape.gradient(p, delta),
+                }
             }
             NormalMethod::Tetrahedron { delta } => {
                 const K: [Vec3; 4] = [
@@ -299,64 +501,11 @@ impl<'a> Field<'a> {
     pub fn evaluations(&self) -> u64 {
         self.evaluations
     }
-}
 
-/// A child of the root union with its bounding box, for culling.
-#[derive(Clone, Debug)]
-struct CullChild<'a> {
-    min: Vec3A,
-    max: Vec3A,
-    /// `1 / L` of this child alone: `min_i D_i/L_i` is a bound of the
-    /// union, so a twisted or displaced object slows the march only near
-    /// itself, not across the whole scene.
-    inv_lipschitz: f32,
-    shape: &'a Shape,
-    /// Position among the root union's children (and their programs).
-    index: usize,
-}
-
-impl CullChild<'_> {
-    /// `D_i(p) / L_i` by the reference evaluator or the child's program.
-    #[inline]
-    fn distance(&self, programs: Option<&FieldPrograms>, evaluator: &mut Evaluator, p: Vec3) -> f32 {
-        let d = match programs {
-            Some(progs) => evaluator.eval_point(&progs.children[self.index], p),
-            None => self.shape.distance(p),
-        };
-        d * self.inv_lipschitz
-    }
-}
-
-/// The children of the root union (under any material tags) that
-/// [`Field`] culls; empty when the root is not a union of several.
-fn culled_children(shape: &Shape) -> &[Shape] {
-    let mut root = shape;
-    while let Node::Material { shape, .. } = root.node() {
-        root = shape;
-    }
-    match root.node() {
-        Node::Union(v) if v.len() > 1 => v,
-        _ => &[],
-    }
-}
-
-/// The compiled form of a shape for [`Field::compiled`]: a [`Program`] of
-/// the whole shape and one per child of the root union. Compile once per
-/// render and share it across threads (programs are `Arc`s inside); each
-/// thread's [`Field`] brings its own [`Evaluator`].
-#[derive(Clone, Debug)]
-pub struct FieldPrograms {
-    /// The whole shape; `None` when the root union is culled (then only
-    /// the children's programs run).
-    root: Option<Program>,
-    children: Vec<Program>,
-}
-
-impl FieldPrograms {
-    pub fn compile(shape: &Shape) -> FieldPrograms {
-        let children = culled_children(shape).iter().map(Program::compile).collect::<Vec<_>>();
-        let root = children.is_empty().then(|| Program::compile(shape));
-        FieldPrograms { root, children }
+    /// Adds `n` to the evaluation counter (evaluations made elsewhere on
+    /// this field's behalf, such as by the packet marcher).
+    pub(crate) fn count(&mut self, n: u64) {
+        self.evaluations += n;
     }
 }
 
@@ -395,6 +544,27 @@ impl MarchParams {
             Epsilon::PixelFootprint { factor, min } => (factor * self.footprint.at(t)).max(min),
         }
     }
+
+    /// The segment of `ray` to march, `(box_in, t_start, t_end)`, where
+    /// `bounds` is the shape's box: `None` for a ray that misses it.
+    #[inline]
+    pub fn segment(&self, bounds: &Aabb, ray: &Ray) -> Option<(f32, f32, f32)> {
+        let (box_in, box_out) = bounds.ray_interval(ray.origin, ray.dir)?;
+        let t_start = box_in.max(self.t_min);
+        let t_end = box_out.min(self.max_distance);
+        // (NaN bounds fail the comparison and count as a miss too.)
+        if t_start.partial_cmp(&t_end).is_none_or(|o| o.is_gt()) || self.max_steps == 0 {
+            return None;
+        }
+        Some((box_in, t_start, t_end))
+    }
+
+    /// How far from a ray's segment objects still matter to it: the widest
+    /// ε on it, that of a grazing ray's final test (`GRAZING_FACTOR·ε`).
+    #[inline]
+    pub fn pad(&self, t_end: f32) -> f32 {
+        GRAZING_FACTOR * self.epsilon_at(t_end).min(1e6)
+    }
 }
 
 /// How a march ended.
@@ -426,117 +596,350 @@ impl March {
     pub fn is_hit(&self) -> bool {
         self.outcome == Outcome::Hit
     }
+
+    /// A ray that misses the shape's box.
+    pub const MISS: March = March { outcome: Outcome::Miss, t: f32::INFINITY, steps: 0, started_inside: false };
 }
 
 /// Sphere-traces `ray` through `field`. See the module docs for the
 /// decisions taken at the box, inside the solid, at the step limit and
 /// after the hit.
 pub fn march(field: &mut Field<'_>, ray: &Ray, params: &MarchParams) -> March {
-    let Some((box_in, box_out)) = field.bounds().ray_interval(ray.origin, ray.dir) else {
-        return March { outcome: Outcome::Miss, t: f32::INFINITY, steps: 0, started_inside: false };
+    let Some((box_in, t_start, t_end)) = params.segment(&field.bounds(), ray) else {
+        return March::MISS;
     };
-    let t_start = box_in.max(params.t_min);
-    let t_end = box_out.min(params.max_distance);
-    // (NaN bounds fail the comparison and count as a miss too.)
-    if t_start.partial_cmp(&t_end).is_none_or(|o| o.is_gt()) || params.max_steps == 0 {
-        return March { outcome: Outcome::Miss, t: f32::INFINITY, steps: 0, started_inside: false };
+    // Only the objects within the widest ε of the ray matter to it.
+    field.restrict_to_segment(ray, t_start, t_end, params.pad(t_end));
+    if field.restricted_to_nothing() {
+        field.unrestrict();
+        return March::MISS;
     }
-    // Only the objects within the widest ε of the ray matter to it (a
-    // grazing ray's final test uses GRAZING_FACTOR·ε).
-    let pad = GRAZING_FACTOR * params.epsilon_at(t_end).min(1e6);
-    field.restrict_to_segment(ray, t_start, t_end, pad);
-    let m = march_segment(field, ray, params, box_in, t_start, t_end);
+    let (mut tracer, mut next) = Tracer::start(box_in, t_start, t_end);
+    let m = loop {
+        match next {
+            Next::Eval(t) => next = tracer.feed(field.distance(ray.at(t)), params),
+            Next::Done(m) => break m,
+        }
+    };
     field.unrestrict();
     m
 }
 
-/// The march proper, on `[t_start, t_end]` (`box_in` is the entry of the
-/// shape's box, possibly before `t_min`).
-fn march_segment(
-    field: &mut Field<'_>,
-    ray: &Ray,
-    params: &MarchParams,
-    box_in: f32,
-    t_start: f32,
-    t_end: f32,
-) -> March {
-    let stop = |outcome, t, steps, started_inside| March { outcome, t, steps, started_inside };
+/// What a [`Tracer`] wants next.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Next {
+    /// The field `D/L` at `ray(t)`.
+    Eval(f32),
+    /// The march is over.
+    Done(March),
+}
 
-    let mut t = t_start;
-    let mut d = field.distance(ray.at(t));
-    let mut steps = 1u32;
-    // A negative value at the box entry (rather than at the origin) is a
-    // surface lying on the box face: an ordinary hit, handled below.
-    let started_inside = d < 0.0 && box_in <= params.t_min;
-    if started_inside {
-        match params.inside {
-            InsideStart::Hit => return stop(Outcome::Hit, t, steps, true),
-            InsideStart::MarchOut => loop {
-                // Inside, |D|/L is still a lower bound of the distance to the
-                // exit surface; at least ε per step so that we get clear of
-                // it instead of stopping on it.
-                let eps = params.epsilon_at(t);
-                if d >= eps {
-                    break;
+/// The march of one ray as a state machine: [`Tracer::start`] asks for the
+/// field at the start of the segment, and each [`Tracer::feed`] of the
+/// value asked for returns the next request or the result. The steps, the
+/// inside start, the relaxation and its fallback, the step limit and the
+/// refinement are all decided here, so every driver (one ray at a time, or
+/// a SIMD packet) takes the same decisions.
+#[derive(Clone, Copy, Debug)]
+pub struct Tracer {
+    t: f32,
+    d: f32,
+    t_end: f32,
+    /// The previous safe sample `(t, D/L)` of the march outside solids.
+    prev: (f32, f32),
+    omega: f32,
+    /// Length of the step that led to `t`.
+    step: f32,
+    steps: u32,
+    started_inside: bool,
+    phase: Phase,
+}
+
+#[derive(Clone, Copy, Debug)]
+enum Phase {
+    /// Waiting for the value at the start; `box_in` is the entry of the
+    /// shape's box, possibly before `t_min`.
+    First { box_in: f32 },
+    /// Walking out of a solid.
+    MarchOut,
+    /// Marching outside solids.
+    Outside,
+    /// Waiting for the value after a rejected relaxed step.
+    Rejected,
+    /// Moving the hit onto the surface.
+    Refine(Refiner),
+}
+
+impl Tracer {
+    /// A march of `[t_start, t_end]` (see [`MarchParams::segment`]).
+    pub fn start(box_in: f32, t_start: f32, t_end: f32) -> (Tracer, Next) {
+        let tracer = Tracer {
+            t: t_start,
+            d: f32::NAN,
+            t_end,
+            prev: (f32::NAN, f32::NAN),
+            omega: 1.0,
+            step: 0.0,
+            steps: 1,
+            started_inside: false,
+            phase: Phase::First { box_in },
+        };
+        (tracer, Next::Eval(t_start))
+    }
+
+    /// Sphere-tracing steps so far.
+    pub fn steps(&self) -> u32 {
+        self.steps
+    }
+
+    fn done(&self, outcome: Outcome, t: f32) -> Next {
+        Next::Done(March { outcome, t, steps: self.steps, started_inside: self.started_inside })
+    }
+
+    /// Takes the value `d = D/L` at the `t` last asked for.
+    #[inline(always)]
+    pub fn feed(&mut self, d: f32, params: &MarchParams) -> Next {
+        match self.phase {
+            Phase::First { box_in } => {
+                self.d = d;
+                // A negative value at the box entry (rather than at the
+                // origin) is a surface lying on the box face: an ordinary
+                // hit, handled by the march outside.
+                self.started_inside = d < 0.0 && box_in <= params.t_min;
+                if self.started_inside {
+                    match params.inside {
+                        InsideStart::Hit => return self.done(Outcome::Hit, self.t),
+                        InsideStart::MarchOut => {
+                            self.phase = Phase::MarchOut;
+                            return self.march_out(params);
+                        }
+                    }
                 }
-                if steps >= params.max_steps {
-                    return stop(Outcome::Exhausted, t, steps, true);
-                }
-                t += d.abs().max(eps);
-                if t > t_end {
-                    return stop(Outcome::Miss, t, steps, true);
-                }
-                d = field.distance(ray.at(t));
-                steps += 1;
+                self.begin_outside(params);
+                self.outside(false, params)
+            }
+            Phase::MarchOut => {
+                self.d = d;
+                self.march_out(params)
+            }
+            Phase::Outside => {
+                self.d = d;
+                self.outside(true, params)
+            }
+            Phase::Rejected => {
+                self.d = d;
+                self.outside(false, params)
+            }
+            Phase::Refine(ref mut r) => match r.feed(d) {
+                Step::Eval(t) => Next::Eval(t),
+                Step::Done(t) => self.done(Outcome::Hit, t),
             },
         }
     }
 
-    let mut prev = (f32::NAN, f32::NAN);
-    let mut omega = if params.mode == MarchMode::Relaxed { RELAXATION } else { 1.0 };
-    // Length of the step that led to `t`.
-    let mut step = 0.0f32;
-    loop {
+    /// Inside, |D|/L is still a lower bound of the distance to the exit
+    /// surface; at least ε per step so that we get clear of it instead of
+    /// stopping on it.
+    #[inline]
+    fn march_out(&mut self, params: &MarchParams) -> Next {
+        let eps = params.epsilon_at(self.t);
+        if self.d >= eps {
+            self.begin_outside(params);
+            return self.outside(false, params);
+        }
+        if self.steps >= params.max_steps {
+            return self.done(Outcome::Exhausted, self.t);
+        }
+        self.t += self.d.abs().max(eps);
+        if self.t > self.t_end {
+            return self.done(Outcome::Miss, self.t);
+        }
+        self.steps += 1;
+        Next::Eval(self.t)
+    }
+
+    fn begin_outside(&mut self, params: &MarchParams) {
+        self.prev = (f32::NAN, f32::NAN);
+        self.omega = if params.mode == MarchMode::Relaxed { RELAXATION } else { 1.0 };
+        self.step = 0.0;
+        self.phase = Phase::Outside;
+    }
+
+    /// One step outside solids, from the value `self.d` at `self.t`;
+    /// `check` asks for the relaxation test (not after a fallback step).
+    #[inline(always)]
+    fn outside(&mut self, check: bool, params: &MarchParams) -> Next {
+        let (t, d) = (self.t, self.d);
         // Keinert et al.: the relaxed step was safe if the unbounding
         // spheres at the previous point and this one overlap (and this one
         // is outside); otherwise it may have jumped a surface, so go back
         // to the plain step from the previous point and stay plain. No
         // test is made at the rejected point.
-        if omega > 1.0 && step > 0.0 && (d < 0.0 || d + prev.1 < step) {
-            omega = 1.0;
-            t = prev.0 + prev.1;
-            d = field.distance(ray.at(t));
-            steps += 1;
+        if check && self.omega > 1.0 && self.step > 0.0 && (d < 0.0 || d + self.prev.1 < self.step) {
+            self.omega = 1.0;
+            self.t = self.prev.0 + self.prev.1;
+            self.steps += 1;
+            self.phase = Phase::Rejected;
+            return Next::Eval(self.t);
         }
         let eps = params.epsilon_at(t);
         if d < eps {
-            let t = refine(field, ray, prev, (t, d));
-            return stop(Outcome::Hit, t, steps, started_inside);
+            return self.refine();
         }
-        if steps >= params.max_steps {
-            break;
+        if self.steps >= params.max_steps {
+            // Out of steps: a grazing ray. Near the surface it is on the
+            // silhouette at pixel scale, so keep it (refinement finds the
+            // surface if the ray does cross it, and otherwise keeps the
+            // closest point); far from it, it is more honest to show the
+            // background than an arbitrary point.
+            return if d < GRAZING_FACTOR * eps { self.refine() } else { self.done(Outcome::Exhausted, t) };
         }
-        prev = (t, d);
+        self.prev = (t, d);
         // A relaxed step past the end of the segment could skip a surface
         // before it that the overlap test never sees: step plainly there.
-        let relaxed = omega > 1.0 && t + omega * d <= t_end;
-        step = if relaxed { omega * d } else { d };
-        t += step;
-        if t > t_end {
-            return stop(Outcome::Miss, t, steps, started_inside);
+        let relaxed = self.omega > 1.0 && t + self.omega * d <= self.t_end;
+        self.step = if relaxed { self.omega * d } else { d };
+        self.t = t + self.step;
+        if self.t > self.t_end {
+            return self.done(Outcome::Miss, self.t);
         }
-        d = field.distance(ray.at(t));
-        steps += 1;
+        self.steps += 1;
+        self.phase = Phase::Outside;
+        Next::Eval(self.t)
     }
-    // Out of steps: a grazing ray. Near the surface it is on the silhouette
-    // at pixel scale, so keep it (refinement finds the surface if the ray
-    // does cross it, and otherwise keeps the closest point); far from it,
-    // it is more honest to show the background than an arbitrary point.
-    if d < GRAZING_FACTOR * params.epsilon_at(t) {
-        let t = refine(field, ray, prev, (t, d));
-        stop(Outcome::Hit, t, steps, started_inside)
-    } else {
-        stop(Outcome::Exhausted, t, steps, started_inside)
+
+    fn refine(&mut self) -> Next {
+        let (r, s) = Refiner::start(self.prev, (self.t, self.d));
+        match s {
+            Step::Eval(t) => {
+                self.phase = Phase::Refine(r);
+                Next::Eval(t)
+            }
+            Step::Done(t) => self.done(Outcome::Hit, t),
+        }
+    }
+}
+
+/// What the refinement wants next.
+#[derive(Clone, Copy, Debug)]
+enum Step {
+    Eval(f32),
+    Done(f32),
+}
+
+/// The refinement of a hit as a state machine; see [`refine`].
+#[derive(Clone, Copy, Debug)]
+enum Refiner {
+    Secant { tp: f32, fp: f32, ta: f32, fa: f32, stretch: f32, tol: f32, iter: u32, tn: f32, s: f32, slope: f32 },
+    Bracket { ta: f32, fa: f32, tb: f32, fb: f32, tol: f32, iter: u32, tm: f32, last_side: i8 },
+}
+
+impl Refiner {
+    fn start(prev: (f32, f32), cur: (f32, f32)) -> (Refiner, Step) {
+        let (tp, fp) = prev;
+        let (ta, fa) = cur;
+        let tol = REFINE_TOLERANCE * ta.abs().max(1.0);
+        let mut r = Refiner::Secant {
+            tp,
+            fp,
+            ta,
+            fa,
+            stretch: MAX_SECANT_STRETCH,
+            tol,
+            iter: 0,
+            tn: f32::NAN,
+            s: f32::NAN,
+            slope: f32::NAN,
+        };
+        if fa < 0.0 {
+            // Only possible for a surface on the box face at the first
+            // sample, or through rounding: there is no outside sample to
+            // bracket with.
+            return (r, Step::Done(ta));
+        }
+        let s = r.secant_next();
+        (r, s)
+    }
+
+    fn secant_next(&mut self) -> Step {
+        let Refiner::Secant { tp, fp, ta, fa, stretch, tol, iter, tn, s, slope } = self else { unreachable!() };
+        if *iter >= MAX_SECANT_STEPS || *fa == 0.0 {
+            return Step::Done(*ta);
+        }
+        *slope = (*fa - *fp) / (*ta - *tp);
+        // NaN (no previous sample) or a rising field: plain sphere step.
+        let step = if *slope < 0.0 { -*fa / *slope } else { *fa };
+        *s = step.clamp(*fa, *stretch * *fa);
+        if *s < *tol {
+            return Step::Done(*ta);
+        }
+        *tn = *ta + *s;
+        *iter += 1;
+        Step::Eval(*tn)
+    }
+
+    fn bracket_next(&mut self) -> Step {
+        let Refiner::Bracket { ta, fa, tb, fb, tol, iter, tm, .. } = self else { unreachable!() };
+        if *iter >= MAX_BRACKET_STEPS || *tb - *ta <= *tol {
+            return Step::Done(*ta);
+        }
+        let m = (*ta * *fb - *tb * *fa) / (*fb - *fa);
+        // Fall back to bisection when false position degenerates.
+        *tm = if m > *ta && m < *tb { m } else { 0.5 * (*ta + *tb) };
+        *iter += 1;
+        Step::Eval(*tm)
+    }
+
+    fn feed(&mut self, f: f32) -> Step {
+        match self {
+            Refiner::Secant { tp, fp, ta, fa, stretch, tol, tn, s, slope, .. } => {
+                if f < 0.0 {
+                    *self = Refiner::Bracket {
+                        ta: *ta,
+                        fa: *fa,
+                        tb: *tn,
+                        fb: f,
+                        tol: *tol,
+                        iter: 0,
+                        tm: f32::NAN,
+                        last_side: 0,
+                    };
+                    return self.bracket_next();
+                }
+                if f >= *fa {
+                    return Step::Done(*ta);
+                }
+                // Where the field fell along the ray as the slope predicted,
+                // it is locally linear (a grazing ray over a flat surface)
+                // and a longer step is as safe as the last one: let the cap
+                // grow. Otherwise start again from the short cap.
+                let predicted = -*slope * *s;
+                let linear = *slope < 0.0 && ((*fa - f) - predicted).abs() <= 0.1 * predicted;
+                *stretch = if linear { (4.0 * *stretch).min(1e4) } else { MAX_SECANT_STRETCH };
+                (*tp, *fp) = (*ta, *fa);
+                (*ta, *fa) = (*tn, f);
+                self.secant_next()
+            }
+            Refiner::Bracket { ta, fa, tb, fb, tm, last_side, .. } => {
+                if f < 0.0 {
+                    (*tb, *fb) = (*tm, f);
+                    if *last_side == -1 {
+                        *fa *= 0.5;
+                    }
+                    *last_side = -1;
+                } else {
+                    (*ta, *fa) = (*tm, f);
+                    if f == 0.0 {
+                        return Step::Done(*ta);
+                    }
+                    if *last_side == 1 {
+                        *fb *= 0.5;
+                    }
+                    *last_side = 1;
+                }
+                self.bracket_next()
+            }
+        }
     }
 }
 
@@ -556,78 +959,13 @@ fn march_segment(
 /// the surface without crossing it (a near miss within ε); the closest
 /// point found is kept.
 pub fn refine(field: &mut Field<'_>, ray: &Ray, prev: (f32, f32), cur: (f32, f32)) -> f32 {
-    let (mut tp, mut fp) = prev;
-    let (mut ta, mut fa) = cur;
-    let tol = REFINE_TOLERANCE * ta.abs().max(1.0);
-    if fa < 0.0 {
-        // Only possible for a surface on the box face at the first sample,
-        // or through rounding: there is no outside sample to bracket with.
-        return ta;
-    }
-    let mut stretch = MAX_SECANT_STRETCH;
-    for _ in 0..MAX_SECANT_STEPS {
-        if fa == 0.0 {
-            return ta;
-        }
-        let slope = (fa - fp) / (ta - tp);
-        // NaN (no previous sample) or a rising field: plain sphere step.
-        let s = if slope < 0.0 { -fa / slope } else { fa };
-        let s = s.clamp(fa, stretch * fa);
-        if s < tol {
-            return ta;
-        }
-        let tn = ta + s;
-        let fnew = field.distance(ray.at(tn));
-        if fnew < 0.0 {
-            return bracket(field, ray, (ta, fa), (tn, fnew), tol);
-        }
-        if fnew >= fa {
-            return ta;
-        }
-        // Where the field fell along the ray as the slope predicted, it is
-        // locally linear (a grazing ray over a flat surface) and a longer
-        // step is as safe as the last one: let the cap grow. Otherwise
-        // start again from the short cap.
-        let predicted = -slope * s;
-        let linear = slope < 0.0 && ((fa - fnew) - predicted).abs() <= 0.1 * predicted;
-        stretch = if linear { (4.0 * stretch).min(1e4) } else { MAX_SECANT_STRETCH };
-        (tp, fp) = (ta, fa);
-        (ta, fa) = (tn, fnew);
-    }
-    ta
-}
-
-/// Illinois false position on `[a, b]` with `f(a) >= 0 > f(b)`, until the
-/// bracket is narrower than `tol`; returns the outside end.
-fn bracket(field: &mut Field<'_>, ray: &Ray, a: (f32, f32), b: (f32, f32), tol: f32) -> f32 {
-    let ((mut ta, mut fa), (mut tb, mut fb)) = (a, b);
-    let mut last_side = 0i8;
-    for _ in 0..MAX_BRACKET_STEPS {
-        if tb - ta <= tol {
-            break;
-        }
-        let tm = (ta * fb - tb * fa) / (fb - fa);
-        // Fall back to bisection when false position degenerates.
-        let tm = if tm > ta && tm < tb { tm } else { 0.5 * (ta + tb) };
-        let fm = field.distance(ray.at(tm));
-        if fm < 0.0 {
-            (tb, fb) = (tm, fm);
-            if last_side == -1 {
-                fa *= 0.5;
-            }
-            last_side = -1;
-        } else {
-            (ta, fa) = (tm, fm);
-            if fm == 0.0 {
-                break;
-            }
-            if last_side == 1 {
-                fb *= 0.5;
-            }
-            last_side = 1;
+    let (mut r, mut s) = Refiner::start(prev, cur);
+    loop {
+        match s {
+            Step::Eval(t) => s = r.feed(field.distance(ray.at(t))),
+            Step::Done(t) => return t,
         }
     }
-    ta
 }
 
 #[cfg(test)]

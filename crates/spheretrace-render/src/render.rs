@@ -26,13 +26,17 @@ use rayon::prelude::*;
 
 use crate::camera::RayGenerator;
 use crate::frame::Frame;
-use crate::march::{Field, FieldPrograms};
+use crate::march::{Field, PreparedField};
+use crate::packet::PacketTracer;
 use crate::scene::{Engine, Epsilon, NormalMethod, Scene, Settings};
 use crate::shade::{PixelSample, PreparedLight, Shader};
 
 /// Tiles are `TILE_SIZE × TILE_SIZE` pixels (smaller at the right and
 /// bottom edges).
 pub const TILE_SIZE: u32 = 32;
+/// The packet marcher works on sub-tiles of `PACKET_TILE × PACKET_TILE`
+/// pixels, one row of a sub-tile per packet.
+pub const PACKET_TILE: u32 = 8;
 /// Largest image side accepted.
 pub const MAX_SIDE: u32 = 32768;
 /// Largest pixel count accepted (2^28, about 15 GB of frame buffers).
@@ -159,11 +163,9 @@ fn run(
     }
     let lights =
         scene.lights.iter().map(PreparedLight::new).collect::<Result<Vec<_>, _>>().map_err(RenderError::BadScene)?;
-    let programs = match scene.settings.engine {
-        Engine::Program => Some(FieldPrograms::compile(&scene.shape)),
-        Engine::Reference => None,
-    };
-    let job = Job { scene, camera, lights, opts: *opts, programs, geometry };
+    let engine = scene.settings.engine;
+    let prepared = PreparedField::new(&scene.shape, engine != Engine::Reference);
+    let job = Job { scene, camera, lights, opts: *opts, prepared, packets: engine == Engine::Packet, geometry };
 
     match opts.threads {
         None => Ok(job.run(progress)),
@@ -262,19 +264,18 @@ struct Job<'a> {
     camera: RayGenerator,
     lights: Vec<PreparedLight>,
     opts: RenderOptions,
-    /// Compiled once and shared by every tile ([`Engine::Program`]).
-    programs: Option<FieldPrograms>,
+    /// Prepared (and compiled, but for [`Engine::Reference`]) once and
+    /// shared by every tile.
+    prepared: PreparedField,
+    /// Primary rays go through the packet marcher ([`Engine::Packet`]).
+    packets: bool,
     /// Depth and normals only ([`render_geometry`]).
     geometry: bool,
 }
 
 impl Job<'_> {
     fn shader(&self) -> Shader<'_> {
-        let shape = &self.scene.shape;
-        let field = match &self.programs {
-            Some(p) => Field::compiled(shape, p),
-            None => Field::new(shape),
-        };
+        let field = Field::prepared(&self.prepared);
         Shader::new(field, &self.scene.settings, &self.lights, self.camera.footprint_model())
     }
 
@@ -345,6 +346,9 @@ impl Job<'_> {
     /// Renders every pixel of `tile` with an `spp × spp` grid; returns the
     /// samples row-major within the tile.
     fn render_tile(&self, tile: &Tile, spp: u32) -> (Vec<PixelSample>, RenderStats) {
+        if self.packets {
+            return self.render_tile_packets(tile, spp);
+        }
         let mut shader = self.shader();
         let mut stats = RenderStats { tiles: 1, ..RenderStats::default() };
         let mut out = Vec::with_capacity((tile.w * tile.h) as usize);
@@ -363,6 +367,86 @@ impl Job<'_> {
                 out.push(sample);
             }
         }
+        stats.evaluations = shader.evaluations();
+        (out, stats)
+    }
+
+    /// [`Job::render_tile`] with the packet marcher: [`PACKET_TILE`]²
+    /// sub-tiles, each with its own candidate objects, traced a row of up
+    /// to eight rays at a time for each sample position of the grid; the
+    /// samples are then shaded one by one.
+    fn render_tile_packets(&self, tile: &Tile, spp: u32) -> (Vec<PixelSample>, RenderStats) {
+        let mut shader = self.shader();
+        let mut tracer = PacketTracer::new(&self.prepared);
+        let mut stats = RenderStats { tiles: 1, ..RenderStats::default() };
+        let params = shader.primary_params();
+        let normal = self.scene.settings.normal;
+        // The widest pad any primary ray uses: that at the farthest point
+        // of the shape's box (or at max_distance).
+        let b = self.prepared.bounds();
+        let far = if b.min.is_finite() && b.max.is_finite() {
+            let (eye, f) = (self.scene.camera.eye, self.camera.forward());
+            b.corners()
+                .iter()
+                .map(|&c| if self.camera.is_orthographic() { (c - eye).dot(f) } else { (c - eye).length() })
+                .fold(0.0f32, f32::max)
+        } else {
+            params.max_distance
+        };
+        let pad = params.pad(far.min(params.max_distance) * 1.001);
+        let (tw, th) = (tile.w as usize, tile.h as usize);
+        let mut out = vec![MISS; tw * th];
+        let mut sums = vec![Vec3::ZERO; tw * th];
+        // Sample positions within the pixel: (offset, shaded, gives the
+        // AOVs). Even grids trace an extra, unshaded centre probe.
+        let inv = 1.0 / spp as f32;
+        let mid = (spp % 2 == 1).then_some(spp / 2);
+        let mut samples = Vec::new();
+        for b in 0..spp {
+            for a in 0..spp {
+                let off = ((a as f32 + 0.5) * inv, (b as f32 + 0.5) * inv);
+                samples.push((off, true, mid == Some(a) && mid == Some(b)));
+            }
+        }
+        if mid.is_none() {
+            samples.push(((0.5, 0.5), false, true));
+        }
+        if spp > 1 {
+            stats.supersampled_pixels = (tw * th) as u64;
+        }
+        let mut rays = Vec::with_capacity(PACKET_TILE as usize);
+        for sy in (0..tile.h).step_by(PACKET_TILE as usize) {
+            for sx in (0..tile.w).step_by(PACKET_TILE as usize) {
+                let (x0, y0) = (tile.x0 + sx, tile.y0 + sy);
+                let (x1, y1) = ((x0 + PACKET_TILE).min(tile.x0 + tile.w), (y0 + PACKET_TILE).min(tile.y0 + tile.h));
+                tracer.tile_candidates(&self.camera, (x0 as f32, y0 as f32), (x1 as f32, y1 as f32), pad);
+                for &((fx, fy), shaded, aov) in &samples {
+                    let shade = shaded && !self.geometry;
+                    for j in y0..y1 {
+                        rays.clear();
+                        rays.extend((x0..x1).map(|i| self.camera.ray(i as f32 + fx, j as f32 + fy)));
+                        let results = tracer.trace(&rays, &params, normal);
+                        for (k, (ray, r)) in rays.iter().zip(&results).enumerate() {
+                            let s = shader.finish(ray, r, shade, self.geometry);
+                            stats.primary_rays += 1;
+                            stats.primary_steps += s.steps as u64;
+                            let idx = (j - tile.y0) as usize * tw + (x0 - tile.x0) as usize + k;
+                            if shaded {
+                                sums[idx] += s.color;
+                            }
+                            if aov {
+                                out[idx] = s;
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        let scale = inv * inv;
+        for (o, s) in out.iter_mut().zip(&sums) {
+            o.color = *s * scale;
+        }
+        shader.count(tracer.evaluations());
         stats.evaluations = shader.evaluations();
         (out, stats)
     }

@@ -163,32 +163,35 @@ impl MarchMode {
     }
 }
 
-/// Which evaluator the marcher uses for distances.
-///
-/// The default is the reference interpreter: in renders the two measured
-/// within a few percent of each other (the program a little slower, see
-/// docs/performance.md), because the marcher's union culling and box
-/// tests, not the evaluation of the small per-object programs, dominate
-/// the time. The program wins on large trees and in batches.
+/// Which evaluator the marcher uses for distances, and how primary rays
+/// are traced. Every engine gives the same image up to the refinement
+/// tolerance (the engines tests check the hit masks and depths).
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Hash)]
 pub enum Engine {
-    /// The reference interpreter of the shape tree ([`Shape::distance`]).
-    #[default]
+    /// The reference interpreter of the shape tree ([`Shape::distance`]),
+    /// one ray at a time. The oracle.
     Reference,
     /// The compiled register program ([`spheretrace_core::program`]),
-    /// compiled once per render.
+    /// compiled once per render, one ray at a time.
     Program,
+    /// The compiled programs on packets of eight primary rays with SIMD
+    /// evaluation and per-tile pruning of the objects
+    /// ([`crate::packet`]); shadows, ambient occlusion and reflections use
+    /// the programs one ray at a time. The fastest, and the default.
+    #[default]
+    Packet,
 }
 
 impl Engine {
     /// Every engine, in the order benchmarks list them.
-    pub const ALL: [Engine; 2] = [Engine::Reference, Engine::Program];
+    pub const ALL: [Engine; 3] = [Engine::Reference, Engine::Program, Engine::Packet];
 
-    /// A short lowercase name (`reference`, `program`).
+    /// A short lowercase name (`reference`, `program`, `packet`).
     pub fn name(self) -> &'static str {
         match self {
             Engine::Reference => "reference",
             Engine::Program => "program",
+            Engine::Packet => "packet",
         }
     }
 }

@@ -37,6 +37,7 @@ use spheretrace_core::Material;
 
 use crate::camera::{Footprint, Ray};
 use crate::march::{march, Field, InsideStart, MarchParams, REFINE_TOLERANCE};
+use crate::packet::LaneResult;
 use crate::scene::{AmbientOcclusion, Background, Fog, Light, Settings, ShadowMode};
 
 /// Highest `k` used for soft shadows; larger values are hard shadows.
@@ -140,6 +141,10 @@ pub fn hard_shadow(field: &mut Field<'_>, sray: &ShadowRay) -> f32 {
         return 1.0;
     };
     field.restrict_to_segment(&sray.ray, t, t1, 4.0 * sray.threshold);
+    if field.restricted_to_nothing() {
+        field.unrestrict();
+        return 1.0;
+    }
     let v = hard_shadow_segment(field, sray, t, t1);
     field.unrestrict();
     v
@@ -179,6 +184,10 @@ pub fn soft_shadow(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bo
         return 1.0;
     };
     field.restrict_to_segment(&sray.ray, t, t1, (t1 / k).min(1e6));
+    if field.restricted_to_nothing() {
+        field.unrestrict();
+        return 1.0;
+    }
     let v = soft_shadow_segment(field, sray, k, improved, t, t1);
     field.unrestrict();
     v
@@ -331,6 +340,45 @@ impl<'a> Shader<'a> {
         }
     }
 
+    /// The march settings of primary rays.
+    pub fn primary_params(&self) -> MarchParams {
+        self.params(self.footprint, 0.0)
+    }
+
+    /// Counts evaluations made for this shader elsewhere (the packet
+    /// marcher's).
+    pub(crate) fn count(&mut self, n: u64) {
+        self.field.count(n);
+    }
+
+    /// The pixel sample of a primary ray already marched by the packet
+    /// marcher: shaded when `shade`, and with its material (albedo) unless
+    /// `geometry` (depth and normals only).
+    pub(crate) fn finish(&mut self, ray: &Ray, r: &LaneResult, shade: bool, geometry: bool) -> PixelSample {
+        let m = r.march;
+        if !m.is_hit() {
+            let color = if shade { background(&self.settings.background, ray.dir) } else { Vec3::ZERO };
+            return PixelSample {
+                color,
+                depth: f32::INFINITY,
+                normal: Vec3::ZERO,
+                steps: m.steps,
+                position: Vec3::INFINITY,
+                albedo: Vec3::ZERO,
+            };
+        }
+        let position = ray.at(m.t);
+        let normal = if r.normal == Vec3::ZERO { -ray.dir } else { r.normal };
+        let material = if geometry {
+            Material { color: Vec3::ZERO, ..Material::DEFAULT }
+        } else {
+            self.field.material_of(position, (r.winner != u32::MAX).then_some(r.winner))
+        };
+        let s = Surface { t: m.t, position, normal, material };
+        let color = if shade { self.shade(ray, &s, self.footprint, self.settings.max_bounces) } else { Vec3::ZERO };
+        PixelSample { color, depth: m.t, normal, steps: m.steps, position, albedo: material.color }
+    }
+
     /// Traces and shades a primary ray, with its AOVs.
     pub fn primary(&mut self, ray: &Ray) -> PixelSample {
         self.trace(ray, true)
@@ -374,7 +422,7 @@ impl<'a> Shader<'a> {
             return (m, None);
         }
         let position = ray.at(m.t);
-        let material = self.field.sample(position).material.unwrap_or_default();
+        let material = self.field.material(position);
         let mut normal = self.field.normal(position, self.settings.normal);
         if normal == Vec3::ZERO {
             // A vanishing gradient (a medial point): face the viewer.

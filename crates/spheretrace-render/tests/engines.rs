@@ -48,13 +48,17 @@ fn assert_same_image(label: &str, shape: &Shape, reference: &Frame, other: &Fram
 }
 
 #[test]
-fn program_engine_matches_the_reference_on_builtin_scenes() {
+fn compiled_engines_match_the_reference_on_builtin_scenes() {
     for name in builtin_names() {
         let scene = builtin(name).unwrap();
         let reference = go(&scene, Engine::Reference);
-        let program = go(&scene, Engine::Program);
-        let n = assert_same_image(&format!("{name}: program"), &scene.shape, &reference, &program);
-        assert_eq!(n, 0, "{name}: the program engine follows the same steps");
+        for engine in [Engine::Program, Engine::Packet] {
+            let other = go(&scene, engine);
+            let n = assert_same_image(&format!("{name}: {}", engine.name()), &scene.shape, &reference, &other);
+            assert_eq!(n, 0, "{name}: the {} engine follows the same steps", engine.name());
+            let steps = |f: &Frame| f.steps.iter().map(|&s| s as u64).sum::<u64>();
+            assert_eq!(steps(&reference), steps(&other), "{name}: {} steps", engine.name());
+        }
     }
 }
 

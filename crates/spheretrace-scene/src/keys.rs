@@ -108,8 +108,8 @@ pub static SETTINGS: MapSpec = MapSpec {
         k(
             "engine",
             "string",
-            "\"reference\"",
-            "distance evaluator: \"reference\" (tree interpreter) or \"program\" (compiled); same image",
+            "\"packet\"",
+            "evaluator: \"reference\" (tree interpreter), \"program\" (compiled) or \"packet\" (compiled, SIMD packets of primary rays, per-tile pruning); same image",
         ),
         k(
             "march",

@@ -317,7 +317,12 @@ fn settings(m: &Map, mut s: Settings) -> Result<Settings, HostError> {
         s.engine = match name.as_str() {
             "reference" => Engine::Reference,
             "program" => Engine::Program,
-            other => return Err(r.err("engine", format!("must be \"reference\" or \"program\", got \"{other}\""))),
+            "packet" => Engine::Packet,
+            other => {
+                return Err(
+                    r.err("engine", format!("must be \"reference\", \"program\" or \"packet\", got \"{other}\""))
+                )
+            }
         };
     }
     if let Some(name) = r.string("march")? {

@@ -172,6 +172,36 @@ impl Evaluator {
         vals[prog.output as usize]
     }
 
+    /// Makes room in the register files for `program`, so that
+    /// [`Evaluator::eval_chunk`] need not grow them.
+    pub fn reserve(&mut self, program: &Program) {
+        let prog = &program.0;
+        if self.lane_points.len() < prog.point_regs {
+            self.lane_points.resize(prog.point_regs, [[0.0; LANES]; 3]);
+        }
+        if self.lane_values.len() < prog.value_regs {
+            self.lane_values.resize(prog.value_regs, [0.0; LANES]);
+        }
+    }
+
+    /// Evaluates one chunk of [`LANES`] points (`p = [x, y, z]` lanes) and
+    /// returns the distances; the building block of packet marchers.
+    ///
+    /// It is always inlined and dispatches on nothing: the caller chooses
+    /// the code it is compiled into, so a marcher compiled with
+    /// `#[target_feature(enable = "avx2,fma")]` (after checking
+    /// [`Backend::Avx2`] is available) runs it as AVX2 code, and an
+    /// ordinary caller gets the portable code.
+    #[inline(always)]
+    pub fn eval_chunk(&mut self, program: &Program, p: [[f32; LANES]; 3]) -> [f32; LANES] {
+        self.evaluations += LANES as u64;
+        self.reserve(program);
+        let prog = &program.0;
+        self.lane_points[0] = p;
+        lanes::run_chunk(&prog.instrs, &mut self.lane_points, &mut self.lane_values);
+        self.lane_values[prog.output as usize]
+    }
+
     /// Evaluates a batch in structure-of-arrays form:
     /// `out[i] = distance((x[i], y[i], z[i]))`, [`LANES`] points at a time.
     ///
@@ -181,13 +211,8 @@ impl Evaluator {
         let n = out.len();
         assert!(x.len() == n && y.len() == n && z.len() == n, "eval_batch: slices differ in length");
         self.evaluations += n as u64;
+        self.reserve(program);
         let prog = &program.0;
-        if self.lane_points.len() < prog.point_regs {
-            self.lane_points.resize(prog.point_regs, [[0.0; LANES]; 3]);
-        }
-        if self.lane_values.len() < prog.value_regs {
-            self.lane_values.resize(prog.value_regs, [0.0; LANES]);
-        }
         let (pts, vals) = (&mut self.lane_points[..], &mut self.lane_values[..]);
         let output = prog.output as usize;
         match self.backend {

@@ -1,0 +1,432 @@
+//! Packet marching: eight rays at a time, with SIMD evaluations of the
+//! compiled programs and per-tile pruning of the objects.
+//!
+//! For each 8×8 tile of the image, [`PacketTracer::tile_candidates`]
+//! collects from the [bounding-volume hierarchy](crate::bvh) the children
+//! of the root union whose boxes (grown by the widest ε) can meet the
+//! tile's frustum: the four planes through the eye (or, orthographic, along
+//! the view direction) and the tile's pixel corners. Every ray through the
+//! tile lies inside it, supersamples included, so the objects left out
+//! cannot matter to any of them. [`PacketTracer::trace`] then marches a row
+//! of up to eight rays together:
+//!
+//! 1. Each lane clips its ray to the shape's box and, from the tile's
+//!    candidates, marks the children whose grown boxes its segment meets:
+//!    exactly the set [`Field::restrict_to_segment`](crate::march::Field)
+//!    would give the ray alone.
+//! 2. Each step evaluates the candidates' programs on all eight lanes at
+//!    once ([`Evaluator::eval_chunk`]), with the single-ray culling rules
+//!    applied lane by lane: the child with the nearest box first, then
+//!    every other child whose box is nearer than the best value so far. A
+//!    child no live lane needs is not evaluated.
+//! 3. Each lane feeds its value to its own [`Tracer`], the same state
+//!    machine the single-ray marcher drives, so for exact fields a lane
+//!    takes the very steps the single-ray marcher would, and the hit mask
+//!    and depths match it (the engines tests check this on every built-in
+//!    scene).
+//! 4. At the hits, the deciding child gives the normal: central differences
+//!    of its program, the six points in one SIMD chunk.
+//!
+//! Rays that miss the shape's box, and tiles whose frustum meets no object,
+//! cost no evaluation. The whole marcher is compiled twice, for the
+//! target's baseline and with AVX2 and FMA, and the second is chosen at run
+//! time when the CPU has them.
+
+use glam::{Vec3, Vec3A};
+use spheretrace_core::program::{Backend, Evaluator, Program, LANES};
+
+use crate::camera::{Ray, RayGenerator};
+use crate::march::{March, MarchParams, Next, PreparedField, Tracer};
+use crate::scene::NormalMethod;
+
+/// What a lane of a packet found.
+#[derive(Clone, Copy, Debug)]
+pub struct LaneResult {
+    pub march: March,
+    /// The child of the root union that decides the distance at the hit
+    /// (`u32::MAX` for a miss or when the root is not a union).
+    pub winner: u32,
+    /// The unit normal at the hit, or zero (a miss, or a vanishing
+    /// gradient).
+    pub normal: Vec3,
+}
+
+const NONE: u32 = u32::MAX;
+
+/// A candidate of the current packet: a child and the lanes it matters to.
+#[derive(Clone, Copy, Debug)]
+struct Candidate {
+    child: u32,
+    lanes: u8,
+}
+
+/// Per-thread packet marcher over shared [`PreparedField`] data, which
+/// must have been compiled ([`PreparedField::new`] with `compile`).
+pub struct PacketTracer<'a> {
+    data: &'a PreparedField,
+    evaluator: Evaluator,
+    backend: Backend,
+    /// The current tile's candidate children, in child order.
+    tile: Vec<u32>,
+    packet: Vec<Candidate>,
+    /// Squared box distances per candidate and lane.
+    box_d2: Vec<[f32; LANES]>,
+    evaluations: u64,
+}
+
+impl<'a> PacketTracer<'a> {
+    /// # Panics
+    /// If `data` holds no programs.
+    pub fn new(data: &'a PreparedField) -> PacketTracer<'a> {
+        assert!(data.is_compiled(), "the packet marcher needs compiled programs");
+        let evaluator = Evaluator::new();
+        PacketTracer {
+            data,
+            backend: evaluator.backend(),
+            evaluator,
+            tile: Vec::new(),
+            packet: Vec::new(),
+            box_d2: Vec::new(),
+            evaluations: 0,
+        }
+    }
+
+    /// Field evaluations (points, one per live lane) so far.
+    pub fn evaluations(&self) -> u64 {
+        self.evaluations
+    }
+
+    /// Candidates of the tile so far (for tests and statistics).
+    pub fn tile_len(&self) -> usize {
+        self.tile.len()
+    }
+
+    /// Collects the children that rays through the pixel rectangle
+    /// `[x0, x1] × [y0, y1]` (continuous pixel coordinates) can meet
+    /// within `pad` of their boxes.
+    pub fn tile_candidates(&mut self, camera: &RayGenerator, (x0, y0): (f32, f32), (x1, y1): (f32, f32), pad: f32) {
+        self.tile.clear();
+        let data = self.data;
+        if data.children.is_empty() {
+            return;
+        }
+        let corners = [camera.ray(x0, y0), camera.ray(x1, y0), camera.ray(x1, y1), camera.ray(x0, y1)];
+        let centre = camera.ray(0.5 * (x0 + x1), 0.5 * (y0 + y1));
+        // Planes (n, o): inside where n·(p - o) >= 0.
+        let mut planes = [(Vec3A::ZERO, Vec3A::ZERO); 4];
+        for k in 0..4 {
+            let (a, b) = (corners[k], corners[(k + 1) % 4]);
+            let (n, o) = if camera.is_orthographic() {
+                ((b.origin - a.origin).cross(a.dir), a.origin)
+            } else {
+                (a.dir.cross(b.dir), a.origin)
+            };
+            let n = n.normalize_or_zero();
+            let probe = if camera.is_orthographic() { centre.origin - o } else { centre.dir };
+            let n = if n.dot(probe) < 0.0 { -n } else { n };
+            planes[k] = (n.into(), o.into());
+        }
+        // A little slack for rounding in the plane tests.
+        let pad = Vec3A::splat(pad.max(0.0) * 1.001 + 1e-5);
+        let test = |min: Vec3A, max: Vec3A| {
+            let (min, max) = (min - pad, max + pad);
+            planes.iter().all(|&(n, o)| {
+                let far = Vec3A::select(n.cmpge(Vec3A::ZERO), max, min);
+                let slack = 1e-5 * (1.0 + far.abs().max_element() + o.abs().max_element());
+                n.dot(far - o) >= -slack
+            })
+        };
+        match &data.bvh {
+            Some(bvh) => {
+                self.tile.extend_from_slice(&bvh.unbounded);
+                bvh.collect(&data.boxes, test, &mut self.tile);
+                self.tile.sort_unstable();
+            }
+            None => {
+                for (i, &(min, max)) in data.boxes.iter().enumerate() {
+                    if !(min.is_finite() && max.is_finite()) || test(min, max) {
+                        self.tile.push(i as u32);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Marches `rays` (at most [`LANES`]) through the field with
+    /// `params`; the tile's candidates must have been collected for a
+    /// rectangle containing them. Normals use `normal`.
+    pub fn trace(&mut self, rays: &[Ray], params: &MarchParams, normal: NormalMethod) -> [LaneResult; LANES] {
+        assert!(!rays.is_empty() && rays.len() <= LANES, "a packet holds 1 to {LANES} rays");
+        match self.backend {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: the evaluator's backend is AVX2 only when the CPU has
+            // AVX2 and FMA (`Backend::is_available`).
+            Backend::Avx2 => unsafe { trace_avx2(self, rays, params, normal) },
+            _ => trace_impl(self, rays, params, normal),
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn trace_avx2(
+    pt: &mut PacketTracer<'_>,
+    rays: &[Ray],
+    params: &MarchParams,
+    normal: NormalMethod,
+) -> [LaneResult; LANES] {
+    trace_impl(pt, rays, params, normal)
+}
+
+type Lanes = [f32; LANES];
+
+#[inline(always)]
+fn lanes_of(m: u8) -> impl Iterator<Item = usize> {
+    (0..LANES).filter(move |l| m & (1 << l) != 0)
+}
+
+#[inline(always)]
+fn trace_impl(
+    pt: &mut PacketTracer<'_>,
+    rays: &[Ray],
+    params: &MarchParams,
+    normal: NormalMethod,
+) -> [LaneResult; LANES] {
+    let data = pt.data;
+    let n = rays.len();
+    let culling = !data.children.is_empty();
+    let mut results = [LaneResult { march: March::MISS, winner: NONE, normal: Vec3::ZERO }; LANES];
+    let mut tracers = [Tracer::start(0.0, 0.0, 0.0).0; LANES];
+    let mut want: Lanes = [0.0; LANES];
+    let mut seg = [(0.0f32, 0.0f32, 0.0f32); LANES];
+    let mut live = 0u8;
+    for (l, ray) in rays.iter().enumerate() {
+        if let Some((box_in, t_start, t_end)) = params.segment(&data.bounds, ray) {
+            let (tr, next) = Tracer::start(box_in, t_start, t_end);
+            tracers[l] = tr;
+            want[l] = match next {
+                Next::Eval(t) => t,
+                Next::Done(_) => unreachable!("a march starts with an evaluation"),
+            };
+            seg[l] = (t_start, t_end, params.pad(t_end));
+            live |= 1 << l;
+        }
+    }
+    // Unused lanes repeat the first ray.
+    let ray_of = |l: usize| if l < n { &rays[l] } else { &rays[0] };
+    let (mut ox, mut oy, mut oz, mut dx, mut dy, mut dz) =
+        ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    for l in 0..LANES {
+        let r = ray_of(l);
+        (ox[l], oy[l], oz[l]) = (r.origin.x, r.origin.y, r.origin.z);
+        (dx[l], dy[l], dz[l]) = (r.dir.x, r.dir.y, r.dir.z);
+    }
+
+    // The packet's candidates: those of the tile whose grown boxes meet a
+    // lane's segment, the test of `Field::restrict_to_segment`.
+    pt.packet.clear();
+    if culling && live != 0 && pt.tile.is_empty() {
+        return results;
+    }
+    if culling && live != 0 {
+        for &c in &pt.tile {
+            let child = &data.children[c as usize];
+            let mut lanes = 0u8;
+            for l in lanes_of(live) {
+                let (t0, t1, pad) = seg[l];
+                let pad = Vec3A::splat(pad.max(0.0));
+                let b = spheretrace_core::Aabb::new((child.min - pad).into(), (child.max + pad).into());
+                let r = ray_of(l);
+                if matches!(b.ray_interval(r.origin, r.dir), Some((b0, b1)) if b0 <= t1 && b1 >= t0) {
+                    lanes |= 1 << l;
+                }
+            }
+            if lanes != 0 {
+                pt.packet.push(Candidate { child: c, lanes });
+            }
+        }
+        // A lane whose segment meets no object misses without an
+        // evaluation, as in `march`.
+        let covered = pt.packet.iter().fold(0u8, |m, c| m | c.lanes);
+        live &= covered;
+        if pt.box_d2.len() < pt.packet.len() {
+            pt.box_d2.resize(pt.packet.len(), [0.0; LANES]);
+        }
+    }
+
+    let point = |want: &Lanes| {
+        let mut p = [[0.0; LANES]; 3];
+        for l in 0..LANES {
+            p[0][l] = ox[l] + dx[l] * want[l];
+            p[1][l] = oy[l] + dy[l] * want[l];
+            p[2][l] = oz[l] + dz[l] * want[l];
+        }
+        p
+    };
+
+    while live != 0 {
+        let p = point(&want);
+        pt.evaluations += live.count_ones() as u64;
+        let (best, _) = eval_packet(pt, &p, live);
+        for l in lanes_of(live) {
+            match tracers[l].feed(best[l], params) {
+                Next::Eval(t) => want[l] = t,
+                Next::Done(m) => {
+                    results[l].march = m;
+                    live &= !(1 << l);
+                }
+            }
+        }
+    }
+
+    // Normals at the hits, from the child that decides the distance there.
+    let mut hits = 0u8;
+    let mut at = [0.0; LANES];
+    for l in 0..n {
+        if results[l].march.is_hit() {
+            hits |= 1 << l;
+            at[l] = results[l].march.t;
+        }
+    }
+    if hits == 0 {
+        return results;
+    }
+    let p = point(&at);
+    let winners = if culling {
+        pt.evaluations += hits.count_ones() as u64;
+        eval_packet(pt, &p, hits).1
+    } else {
+        [NONE; LANES]
+    };
+    let progs = data.programs.as_ref().expect("compiled");
+    for l in lanes_of(hits) {
+        let w = winners[l];
+        results[l].winner = w;
+        let program = match (w, &progs.root) {
+            (NONE, Some(root)) => root,
+            (NONE, None) => continue,
+            (w, _) => &progs.children[w as usize],
+        };
+        let q = Vec3::new(p[0][l], p[1][l], p[2][l]);
+        results[l].normal = gradient(&mut pt.evaluator, program, q, normal).normalize_or_zero();
+        pt.evaluations += 6;
+    }
+    results
+}
+
+/// The culled union at the lanes of `live` (the rules of
+/// `Field::distance`, lane by lane): `(D/L, deciding child)`.
+#[inline(always)]
+fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3], live: u8) -> (Lanes, [u32; LANES]) {
+    let data = pt.data;
+    let progs = data.programs.as_ref().expect("compiled");
+    let mut best = [f32::INFINITY; LANES];
+    let mut winner = [NONE; LANES];
+    if data.children.is_empty() {
+        let root = progs.root.as_ref().expect("a root program when there are no children");
+        let d = pt.evaluator.eval_chunk(root, *p);
+        for l in 0..LANES {
+            best[l] = d[l] * data.inv_lipschitz;
+        }
+        return (best, winner);
+    }
+    // Squared box distances, and each lane's nearest box.
+    let mut first = [usize::MAX; LANES];
+    let mut first_d2 = [f32::INFINITY; LANES];
+    for (k, c) in pt.packet.iter().enumerate() {
+        let child = &data.children[c.child as usize];
+        let (min, max) = (child.min, child.max);
+        let mut d2 = [0.0; LANES];
+        for l in 0..LANES {
+            let ex = (min.x - p[0][l]).max(p[0][l] - max.x).max(0.0);
+            let ey = (min.y - p[1][l]).max(p[1][l] - max.y).max(0.0);
+            let ez = (min.z - p[2][l]).max(p[2][l] - max.z).max(0.0);
+            d2[l] = ex * ex + ey * ey + ez * ez;
+        }
+        pt.box_d2[k] = d2;
+        for l in lanes_of(c.lanes & live) {
+            if d2[l] < first_d2[l] || first[l] == usize::MAX {
+                (first[l], first_d2[l]) = (k, d2[l]);
+            }
+        }
+    }
+    // Each lane's nearest box first...
+    for k in 0..pt.packet.len() {
+        let mut need = 0u8;
+        for l in lanes_of(pt.packet[k].lanes & live) {
+            if first[l] == k {
+                need |= 1 << l;
+            }
+        }
+        if need != 0 {
+            let d = eval_child(&mut pt.evaluator, data, pt.packet[k].child as usize, p);
+            for l in lanes_of(need) {
+                (best[l], winner[l]) = (d[l], pt.packet[k].child);
+            }
+        }
+    }
+    // ...then, in order, every child whose box is nearer than the best.
+    for k in 0..pt.packet.len() {
+        let mut need = 0u8;
+        let d2 = pt.box_d2[k];
+        for l in lanes_of(pt.packet[k].lanes & live) {
+            if first[l] != k && best[l] > 0.0 && d2[l] < best[l] * best[l] {
+                need |= 1 << l;
+            }
+        }
+        if need != 0 {
+            let d = eval_child(&mut pt.evaluator, data, pt.packet[k].child as usize, p);
+            for l in lanes_of(need) {
+                if d[l] < best[l] {
+                    (best[l], winner[l]) = (d[l], pt.packet[k].child);
+                }
+            }
+        }
+    }
+    (best, winner)
+}
+
+/// `D_c/L_c` of child `c` at the eight points.
+#[inline(always)]
+fn eval_child(ev: &mut Evaluator, data: &PreparedField, c: usize, p: &[Lanes; 3]) -> Lanes {
+    let progs = data.programs.as_ref().expect("compiled");
+    let inv = data.children[c].inv_lipschitz;
+    let d = ev.eval_chunk(&progs.children[c], *p);
+    let mut r = [0.0; LANES];
+    for l in 0..LANES {
+        r[l] = d[l] * inv;
+    }
+    r
+}
+
+/// The gradient of `program` at `q` by `method`, its sample points in one
+/// chunk.
+#[inline(always)]
+fn gradient(ev: &mut Evaluator, program: &Program, q: Vec3, method: NormalMethod) -> Vec3 {
+    let mut p = [[q.x; LANES], [q.y; LANES], [q.z; LANES]];
+    match method {
+        NormalMethod::Central { delta } => {
+            for a in 0..3 {
+                p[a][2 * a] += delta;
+                p[a][2 * a + 1] -= delta;
+            }
+            let d = ev.eval_chunk(program, p);
+            Vec3::new(d[0] - d[1], d[2] - d[3], d[4] - d[5])
+        }
+        NormalMethod::Tetrahedron { delta } => {
+            const K: [Vec3; 4] = [
+                Vec3::new(1.0, -1.0, -1.0),
+                Vec3::new(-1.0, -1.0, 1.0),
+                Vec3::new(-1.0, 1.0, -1.0),
+                Vec3::new(1.0, 1.0, 1.0),
+            ];
+            for (i, k) in K.iter().enumerate() {
+                for a in 0..3 {
+                    p[a][i] += k[a] * delta;
+                }
+            }
+            let d = ev.eval_chunk(program, p);
+            K.iter().enumerate().map(|(i, &k)| k * d[i]).sum()
+        }
+    }
+}
