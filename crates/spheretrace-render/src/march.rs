@@ -159,9 +159,10 @@ impl PreparedField {
         };
         let boxes: Vec<(Vec3A, Vec3A)> = children.iter().map(|c| (c.min, c.max)).collect();
         let bvh = (children.len() > BVH_MIN_CHILDREN).then(|| Bvh::build(&boxes));
-        let programs = compile.then(|| Programs {
-            root: children.is_empty().then(|| Program::compile(shape)),
-            children: children.iter().map(|c| Program::compile(&c.shape)).collect(),
+        let programs = compile.then(|| {
+            let root = children.is_empty().then(|| Program::compile(shape));
+            let children: Vec<Program> = children.iter().map(|c| Program::compile(&c.shape)).collect();
+            Programs { root, children }
         });
         PreparedField {
             shape: shape.clone(),
@@ -461,6 +462,31 @@ impl<'a> Field<'a> {
         self.data.material(w, p)
     }
 
+    /// The unit normal and the material at a surface point `p`, for
+    /// shading: [`Field::normal`] and [`Field::material`], finding the
+    /// deciding child once for both.
+    pub fn surface(&mut self, p: Vec3, method: NormalMethod, material: bool) -> (Vec3, Material) {
+        if !self.culling {
+            let m = if material { self.material_of(p, None) } else { Material::DEFAULT };
+            return (self.normal(p, method), m);
+        }
+        self.distance(p);
+        let winner = self.winner;
+        let m = if material { self.material_of(p, Some(winner)) } else { Material::DEFAULT };
+        let n = match method {
+            NormalMethod::Central { delta } => {
+                self.evaluations += 6;
+                let g = match winner {
+                    u32::MAX => self.data.shape.gradient(p, delta),
+                    w => self.data.children[w as usize].shape.gradient(p, delta),
+                };
+                g.normalize_or_zero()
+            }
+            NormalMethod::Tetrahedron { .. } => self.normal(p, method),
+        };
+        (n, m)
+    }
+
     /// The unit normal at `p` by `method`, or zero where the gradient
     /// vanishes.
     ///
@@ -647,11 +673,15 @@ pub struct Tracer {
     t_end: f32,
     /// The previous safe sample `(t, D/L)` of the march outside solids.
     prev: (f32, f32),
+    /// The one before it.
+    pp: (f32, f32),
     omega: f32,
     /// Length of the step that led to `t`.
     step: f32,
     steps: u32,
     started_inside: bool,
+    /// The end of the segment has been sampled.
+    at_end: bool,
     phase: Phase,
 }
 
@@ -666,6 +696,8 @@ enum Phase {
     Outside,
     /// Waiting for the value after a rejected relaxed step.
     Rejected,
+    /// Looking for the closest approach between samples.
+    Closest(Closest),
     /// Moving the hit onto the surface.
     Refine(Refiner),
 }
@@ -678,10 +710,12 @@ impl Tracer {
             d: f32::NAN,
             t_end,
             prev: (f32::NAN, f32::NAN),
+            pp: (f32::NAN, f32::NAN),
             omega: 1.0,
             step: 0.0,
             steps: 1,
             started_inside: false,
+            at_end: false,
             phase: Phase::First { box_in },
         };
         (tracer, Next::Eval(t_start))
@@ -730,6 +764,25 @@ impl Tracer {
                 self.d = d;
                 self.outside(false, params)
             }
+            Phase::Closest(ref mut c) => {
+                let eps = params.epsilon_at(c.x);
+                if d < eps {
+                    // The ray passes within ε of the surface here.
+                    let x = c.x;
+                    (self.t, self.d) = (x, d);
+                    self.prev = (f32::NAN, f32::NAN);
+                    return self.refine();
+                }
+                match c.feed(d, params.epsilon_at(c.c.0)) {
+                    Some(x) => Next::Eval(x),
+                    None => {
+                        // No closer than ε: march on from where we were.
+                        (self.t, self.d) = c.resume;
+                        self.phase = Phase::Outside;
+                        self.advance(params)
+                    }
+                }
+            }
             Phase::Refine(ref mut r) => match r.feed(d) {
                 Step::Eval(t) => Next::Eval(t),
                 Step::Done(t) => self.done(Outcome::Hit, t),
@@ -760,6 +813,7 @@ impl Tracer {
 
     fn begin_outside(&mut self, params: &MarchParams) {
         self.prev = (f32::NAN, f32::NAN);
+        self.pp = (f32::NAN, f32::NAN);
         self.omega = if params.mode == MarchMode::Relaxed { RELAXATION } else { 1.0 };
         self.step = 0.0;
         self.phase = Phase::Outside;
@@ -786,6 +840,30 @@ impl Tracer {
         if d < eps {
             return self.refine();
         }
+        // The field rose again: the ray has passed a closest approach to
+        // some surface between the last samples. If it may have come within
+        // ε there, look (the ε test alone would depend on where the samples
+        // happened to land, and plain and relaxed marching would disagree
+        // about such grazing rays).
+        if d > self.prev.1 {
+            let a = if self.pp.0.is_finite() { self.pp } else { self.prev };
+            let c = Closest { a, b: self.prev, c: (t, d), x: f32::NAN, iter: 0, resume: (t, d) };
+            if c.lower_bound() < params.epsilon_at(t) {
+                let mut c = c;
+                if let Some(x) = c.next() {
+                    self.phase = Phase::Closest(c);
+                    return Next::Eval(x);
+                }
+            }
+        }
+        self.advance(params)
+    }
+
+    /// The step from `(self.t, self.d)`, an outside sample above ε.
+    #[inline(always)]
+    fn advance(&mut self, params: &MarchParams) -> Next {
+        let (t, d) = (self.t, self.d);
+        let eps = params.epsilon_at(t);
         if self.steps >= params.max_steps {
             // Out of steps: a grazing ray. Near the surface it is on the
             // silhouette at pixel scale, so keep it (refinement finds the
@@ -794,6 +872,7 @@ impl Tracer {
             // background than an arbitrary point.
             return if d < GRAZING_FACTOR * eps { self.refine() } else { self.done(Outcome::Exhausted, t) };
         }
+        self.pp = self.prev;
         self.prev = (t, d);
         // A relaxed step past the end of the segment could skip a surface
         // before it that the overlap test never sees: step plainly there.
@@ -801,6 +880,17 @@ impl Tracer {
         self.step = if relaxed { self.omega * d } else { d };
         self.t = t + self.step;
         if self.t > self.t_end {
+            // Leaving the segment while the field may still fall below ε
+            // before its end: look at the end once, so that a closest
+            // approach there is seen like one anywhere else.
+            if !self.at_end && self.t_end > t && d - (self.t_end - t) < params.epsilon_at(self.t_end) {
+                self.at_end = true;
+                self.t = self.t_end;
+                self.step = self.t_end - t;
+                self.steps += 1;
+                self.phase = Phase::Outside;
+                return Next::Eval(self.t);
+            }
             return self.done(Outcome::Miss, self.t);
         }
         self.steps += 1;
@@ -817,6 +907,74 @@ impl Tracer {
             }
             Step::Done(t) => self.done(Outcome::Hit, t),
         }
+    }
+}
+
+/// The search for the closest approach of a ray to a surface between
+/// samples `a`, `b`, `c` (`t` increasing, `f(b)` the least): golden-section
+/// steps until a point within ε turns up or the Lipschitz bound shows
+/// there is none, `f >= (f_a + f_b - (t_b - t_a)) / 2` on `[a, b]` and
+/// likewise on `[b, c]`.
+#[derive(Clone, Copy, Debug)]
+struct Closest {
+    a: (f32, f32),
+    b: (f32, f32),
+    c: (f32, f32),
+    /// The point being evaluated.
+    x: f32,
+    iter: u32,
+    /// The sample to march on from if nothing is found.
+    resume: (f32, f32),
+}
+
+/// Most evaluations of a closest-approach search.
+const MAX_CLOSEST_STEPS: u32 = 24;
+
+impl Closest {
+    fn lower_bound(&self) -> f32 {
+        let (a, b, c) = (self.a, self.b, self.c);
+        let left = if b.0 > a.0 { 0.5 * (a.1 + b.1 - (b.0 - a.0)) } else { b.1 };
+        let right = 0.5 * (b.1 + c.1 - (c.0 - b.0));
+        left.min(right)
+    }
+
+    /// The next point to evaluate, in the larger side of the bracket.
+    fn next(&mut self) -> Option<f32> {
+        if self.iter >= MAX_CLOSEST_STEPS {
+            return None;
+        }
+        const G: f32 = 0.381_966;
+        let (a, b, c) = (self.a.0, self.b.0, self.c.0);
+        let x = if c - b >= b - a { b + G * (c - b) } else { b - G * (b - a) };
+        if !(x > a && x < c) || x == b {
+            return None;
+        }
+        self.iter += 1;
+        self.x = x;
+        Some(x)
+    }
+
+    /// Takes `f(x)` (at least ε there); `eps` is the widest ε of the
+    /// bracket. Returns the next point, or `None` when no point of the
+    /// bracket can come within ε.
+    fn feed(&mut self, f: f32, eps: f32) -> Option<f32> {
+        let x = (self.x, f);
+        if f < self.b.1 {
+            if x.0 > self.b.0 {
+                self.a = self.b;
+            } else {
+                self.c = self.b;
+            }
+            self.b = x;
+        } else if x.0 > self.b.0 {
+            self.c = x;
+        } else {
+            self.a = x;
+        }
+        if self.lower_bound() >= eps {
+            return None;
+        }
+        self.next()
     }
 }
 

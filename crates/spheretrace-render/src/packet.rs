@@ -24,34 +24,20 @@
 //!    takes the very steps the single-ray marcher would, and the hit mask
 //!    and depths match it (the engines tests check this on every built-in
 //!    scene).
-//! 4. At the hits, the deciding child gives the normal: central differences
-//!    of its program, the six points in one SIMD chunk.
+//! 4. Normals and materials at the hits come from the single-ray code
+//!    ([`Field::surface`](crate::march::Field::surface)), so the packet
+//!    engine's images are those of the single-ray engines bit for bit.
 //!
 //! Rays that miss the shape's box, and tiles whose frustum meets no object,
 //! cost no evaluation. The whole marcher is compiled twice, for the
 //! target's baseline and with AVX2 and FMA, and the second is chosen at run
 //! time when the CPU has them.
 
-use glam::{Vec3, Vec3A};
-use spheretrace_core::program::{Backend, Evaluator, Program, LANES};
+use glam::Vec3A;
+use spheretrace_core::program::{Backend, Evaluator, LANES};
 
 use crate::camera::{Ray, RayGenerator};
 use crate::march::{March, MarchParams, Next, PreparedField, Tracer};
-use crate::scene::NormalMethod;
-
-/// What a lane of a packet found.
-#[derive(Clone, Copy, Debug)]
-pub struct LaneResult {
-    pub march: March,
-    /// The child of the root union that decides the distance at the hit
-    /// (`u32::MAX` for a miss or when the root is not a union).
-    pub winner: u32,
-    /// The unit normal at the hit, or zero (a miss, or a vanishing
-    /// gradient).
-    pub normal: Vec3,
-}
-
-const NONE: u32 = u32::MAX;
 
 /// A candidate of the current packet: a child and the lanes it matters to.
 #[derive(Clone, Copy, Debug)]
@@ -155,27 +141,22 @@ impl<'a> PacketTracer<'a> {
     /// Marches `rays` (at most [`LANES`]) through the field with
     /// `params`; the tile's candidates must have been collected for a
     /// rectangle containing them. Normals use `normal`.
-    pub fn trace(&mut self, rays: &[Ray], params: &MarchParams, normal: NormalMethod) -> [LaneResult; LANES] {
+    pub fn trace(&mut self, rays: &[Ray], params: &MarchParams) -> [March; LANES] {
         assert!(!rays.is_empty() && rays.len() <= LANES, "a packet holds 1 to {LANES} rays");
         match self.backend {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: the evaluator's backend is AVX2 only when the CPU has
             // AVX2 and FMA (`Backend::is_available`).
-            Backend::Avx2 => unsafe { trace_avx2(self, rays, params, normal) },
-            _ => trace_impl(self, rays, params, normal),
+            Backend::Avx2 => unsafe { trace_avx2(self, rays, params) },
+            _ => trace_impl(self, rays, params),
         }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn trace_avx2(
-    pt: &mut PacketTracer<'_>,
-    rays: &[Ray],
-    params: &MarchParams,
-    normal: NormalMethod,
-) -> [LaneResult; LANES] {
-    trace_impl(pt, rays, params, normal)
+unsafe fn trace_avx2(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams) -> [March; LANES] {
+    trace_impl(pt, rays, params)
 }
 
 type Lanes = [f32; LANES];
@@ -186,16 +167,11 @@ fn lanes_of(m: u8) -> impl Iterator<Item = usize> {
 }
 
 #[inline(always)]
-fn trace_impl(
-    pt: &mut PacketTracer<'_>,
-    rays: &[Ray],
-    params: &MarchParams,
-    normal: NormalMethod,
-) -> [LaneResult; LANES] {
+fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams) -> [March; LANES] {
     let data = pt.data;
     let n = rays.len();
     let culling = !data.children.is_empty();
-    let mut results = [LaneResult { march: March::MISS, winner: NONE, normal: Vec3::ZERO }; LANES];
+    let mut results = [March::MISS; LANES];
     let mut tracers = [Tracer::start(0.0, 0.0, 0.0).0; LANES];
     let mut want: Lanes = [0.0; LANES];
     let mut seg = [(0.0f32, 0.0f32, 0.0f32); LANES];
@@ -267,68 +243,35 @@ fn trace_impl(
     while live != 0 {
         let p = point(&want);
         pt.evaluations += live.count_ones() as u64;
-        let (best, _) = eval_packet(pt, &p, live);
+        let best = eval_packet(pt, &p, live);
         for l in lanes_of(live) {
             match tracers[l].feed(best[l], params) {
                 Next::Eval(t) => want[l] = t,
                 Next::Done(m) => {
-                    results[l].march = m;
+                    results[l] = m;
                     live &= !(1 << l);
                 }
             }
         }
     }
 
-    // Normals at the hits, from the child that decides the distance there.
-    let mut hits = 0u8;
-    let mut at = [0.0; LANES];
-    for l in 0..n {
-        if results[l].march.is_hit() {
-            hits |= 1 << l;
-            at[l] = results[l].march.t;
-        }
-    }
-    if hits == 0 {
-        return results;
-    }
-    let p = point(&at);
-    let winners = if culling {
-        pt.evaluations += hits.count_ones() as u64;
-        eval_packet(pt, &p, hits).1
-    } else {
-        [NONE; LANES]
-    };
-    let progs = data.programs.as_ref().expect("compiled");
-    for l in lanes_of(hits) {
-        let w = winners[l];
-        results[l].winner = w;
-        let program = match (w, &progs.root) {
-            (NONE, Some(root)) => root,
-            (NONE, None) => continue,
-            (w, _) => &progs.children[w as usize],
-        };
-        let q = Vec3::new(p[0][l], p[1][l], p[2][l]);
-        results[l].normal = gradient(&mut pt.evaluator, program, q, normal).normalize_or_zero();
-        pt.evaluations += 6;
-    }
     results
 }
 
 /// The culled union at the lanes of `live` (the rules of
-/// `Field::distance`, lane by lane): `(D/L, deciding child)`.
+/// `Field::distance`, lane by lane): `D/L`.
 #[inline(always)]
-fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3], live: u8) -> (Lanes, [u32; LANES]) {
+fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3], live: u8) -> Lanes {
     let data = pt.data;
     let progs = data.programs.as_ref().expect("compiled");
     let mut best = [f32::INFINITY; LANES];
-    let mut winner = [NONE; LANES];
     if data.children.is_empty() {
         let root = progs.root.as_ref().expect("a root program when there are no children");
         let d = pt.evaluator.eval_chunk(root, *p);
         for l in 0..LANES {
             best[l] = d[l] * data.inv_lipschitz;
         }
-        return (best, winner);
+        return best;
     }
     // Squared box distances, and each lane's nearest box.
     let mut first = [usize::MAX; LANES];
@@ -361,7 +304,7 @@ fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3], live: u8) -> (Lanes, [
         if need != 0 {
             let d = eval_child(&mut pt.evaluator, data, pt.packet[k].child as usize, p);
             for l in lanes_of(need) {
-                (best[l], winner[l]) = (d[l], pt.packet[k].child);
+                best[l] = d[l];
             }
         }
     }
@@ -378,12 +321,12 @@ fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3], live: u8) -> (Lanes, [
             let d = eval_child(&mut pt.evaluator, data, pt.packet[k].child as usize, p);
             for l in lanes_of(need) {
                 if d[l] < best[l] {
-                    (best[l], winner[l]) = (d[l], pt.packet[k].child);
+                    best[l] = d[l];
                 }
             }
         }
     }
-    (best, winner)
+    best
 }
 
 /// `D_c/L_c` of child `c` at the eight points.
@@ -397,36 +340,4 @@ fn eval_child(ev: &mut Evaluator, data: &PreparedField, c: usize, p: &[Lanes; 3]
         r[l] = d[l] * inv;
     }
     r
-}
-
-/// The gradient of `program` at `q` by `method`, its sample points in one
-/// chunk.
-#[inline(always)]
-fn gradient(ev: &mut Evaluator, program: &Program, q: Vec3, method: NormalMethod) -> Vec3 {
-    let mut p = [[q.x; LANES], [q.y; LANES], [q.z; LANES]];
-    match method {
-        NormalMethod::Central { delta } => {
-            for a in 0..3 {
-                p[a][2 * a] += delta;
-                p[a][2 * a + 1] -= delta;
-            }
-            let d = ev.eval_chunk(program, p);
-            Vec3::new(d[0] - d[1], d[2] - d[3], d[4] - d[5])
-        }
-        NormalMethod::Tetrahedron { delta } => {
-            const K: [Vec3; 4] = [
-                Vec3::new(1.0, -1.0, -1.0),
-                Vec3::new(-1.0, -1.0, 1.0),
-                Vec3::new(-1.0, 1.0, -1.0),
-                Vec3::new(1.0, 1.0, 1.0),
-            ];
-            for (i, k) in K.iter().enumerate() {
-                for a in 0..3 {
-                    p[a][i] += k[a] * delta;
-                }
-            }
-            let d = ev.eval_chunk(program, p);
-            K.iter().enumerate().map(|(i, &k)| k * d[i]).sum()
-        }
-    }
 }

@@ -380,7 +380,6 @@ impl Job<'_> {
         let mut tracer = PacketTracer::new(&self.prepared);
         let mut stats = RenderStats { tiles: 1, ..RenderStats::default() };
         let params = shader.primary_params();
-        let normal = self.scene.settings.normal;
         // The widest pad any primary ray uses: that at the farthest point
         // of the shape's box (or at max_distance).
         let b = self.prepared.bounds();
@@ -425,7 +424,7 @@ impl Job<'_> {
                     for j in y0..y1 {
                         rays.clear();
                         rays.extend((x0..x1).map(|i| self.camera.ray(i as f32 + fx, j as f32 + fy)));
-                        let results = tracer.trace(&rays, &params, normal);
+                        let results = tracer.trace(&rays, &params);
                         for (k, (ray, r)) in rays.iter().zip(&results).enumerate() {
                             let s = shader.finish(ray, r, shade, self.geometry);
                             stats.primary_rays += 1;

@@ -36,8 +36,7 @@ use glam::Vec3;
 use spheretrace_core::Material;
 
 use crate::camera::{Footprint, Ray};
-use crate::march::{march, Field, InsideStart, MarchParams, REFINE_TOLERANCE};
-use crate::packet::LaneResult;
+use crate::march::{march, Field, InsideStart, March, MarchParams, REFINE_TOLERANCE};
 use crate::scene::{AmbientOcclusion, Background, Fog, Light, Settings, ShadowMode};
 
 /// Highest `k` used for soft shadows; larger values are hard shadows.
@@ -353,9 +352,10 @@ impl<'a> Shader<'a> {
 
     /// The pixel sample of a primary ray already marched by the packet
     /// marcher: shaded when `shade`, and with its material (albedo) unless
-    /// `geometry` (depth and normals only).
-    pub(crate) fn finish(&mut self, ray: &Ray, r: &LaneResult, shade: bool, geometry: bool) -> PixelSample {
-        let m = r.march;
+    /// `geometry` (depth and normals only). Everything after the march is
+    /// the single-ray code, so the sample is the one [`Shader::primary`]
+    /// (or [`Shader::probe`]) gives.
+    pub(crate) fn finish(&mut self, ray: &Ray, m: &March, shade: bool, geometry: bool) -> PixelSample {
         if !m.is_hit() {
             let color = if shade { background(&self.settings.background, ray.dir) } else { Vec3::ZERO };
             return PixelSample {
@@ -368,15 +368,14 @@ impl<'a> Shader<'a> {
             };
         }
         let position = ray.at(m.t);
-        let normal = if r.normal == Vec3::ZERO { -ray.dir } else { r.normal };
-        let material = if geometry {
-            Material { color: Vec3::ZERO, ..Material::DEFAULT }
-        } else {
-            self.field.material_of(position, (r.winner != u32::MAX).then_some(r.winner))
-        };
+        let (mut normal, material) = self.field.surface(position, self.settings.normal, !geometry);
+        if normal == Vec3::ZERO {
+            normal = -ray.dir;
+        }
+        let albedo = if geometry { Vec3::ZERO } else { material.color };
         let s = Surface { t: m.t, position, normal, material };
         let color = if shade { self.shade(ray, &s, self.footprint, self.settings.max_bounces) } else { Vec3::ZERO };
-        PixelSample { color, depth: m.t, normal, steps: m.steps, position, albedo: material.color }
+        PixelSample { color, depth: m.t, normal, steps: m.steps, position, albedo }
     }
 
     /// Traces and shades a primary ray, with its AOVs.
@@ -422,8 +421,7 @@ impl<'a> Shader<'a> {
             return (m, None);
         }
         let position = ray.at(m.t);
-        let material = self.field.material(position);
-        let mut normal = self.field.normal(position, self.settings.normal);
+        let (mut normal, material) = self.field.surface(position, self.settings.normal, true);
         if normal == Vec3::ZERO {
             // A vanishing gradient (a medial point): face the viewer.
             normal = -ray.dir;

@@ -62,6 +62,30 @@ fn compiled_engines_match_the_reference_on_builtin_scenes() {
     }
 }
 
+/// The packet marcher drives the same state machine with the same values
+/// as the single-ray marcher over the same programs, and hands the hits to
+/// the same shading code: the images are identical, bit for bit, with and
+/// without supersampling.
+#[test]
+fn packet_engine_gives_the_program_engines_image_exactly() {
+    for name in builtin_names() {
+        for spp in [1, 2] {
+            let mut scene = builtin(name).unwrap();
+            let opts = RenderOptions { width: 72, height: 40, spp, threads: Some(2), ..RenderOptions::default() };
+            scene.settings.engine = Engine::Program;
+            let (a, sa) = render(&scene, &opts, &|_, _| {}).unwrap();
+            scene.settings.engine = Engine::Packet;
+            let (b, sb) = render(&scene, &opts, &|_, _| {}).unwrap();
+            let bits = |f: &Frame| {
+                let v3 = |v: &[Vec3]| v.iter().flat_map(|c| c.to_array().map(f32::to_bits)).collect::<Vec<_>>();
+                (v3(&f.color), f.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(), v3(&f.normal), f.steps.clone())
+            };
+            assert!(bits(&a) == bits(&b), "{name}, spp {spp}: the packet engine's image differs");
+            assert_eq!((sa.primary_rays, sa.primary_steps), (sb.primary_rays, sb.primary_steps), "{name}");
+        }
+    }
+}
+
 #[test]
 fn relaxed_marching_matches_hart_on_builtin_scenes() {
     for name in builtin_names() {
