@@ -57,14 +57,17 @@ pub const GRAZING_FACTOR: f32 = 4.0;
 pub const REFINE_TOLERANCE: f32 = 1e-5;
 
 /// The over-relaxation factor ω of [`MarchMode::Relaxed`]. Keinert et
-/// al. suggest 1.2 to 1.6. Measured on the built-in scenes at 96×54, 1.6
-/// saved the most steps (about 10% on `default`) while 1.2 and 1.4 saved
-/// fewer and changed which surface a silhouette near miss stops on; a
-/// failed relaxed step costs one evaluation, so scenes of mostly head-on
-/// rays (`spheres`) take more steps than plain tracing. (Auto-relaxation
-/// from the slope of the last step, Bálint and Valasek 2018, rejected
-/// fewer steps but moved silhouette near misses onto other surfaces.)
-pub const RELAXATION: f32 = 1.6;
+/// al. suggest 1.2 to 1.6. A rejected relaxed step falls back to the plain
+/// step and plain steps follow until the field rises again (the ray has
+/// passed its closest approach to a surface), when relaxation resumes.
+/// Measured on the default scene at 480×270 (mean steps per primary ray,
+/// Hart 18.6): ω = 1.2 gave 15.7, 1.3 and 1.4 gave 14.9, 1.5 gave 15.0,
+/// 1.8 gave 15.8 and 2.0 gave 19.5 (rejections eat the gain); without
+/// resuming, 1.6 (the best then) gave 16.2. Auto-relaxation from the slope
+/// of the last steps (Bálint and Valasek 2018, `ω = 0.9·2/(1 + slope)`)
+/// gave 15.6 to 16.4. A failed relaxed step costs one evaluation, so scenes
+/// of mostly head-on rays (`spheres`) take more steps than plain tracing.
+pub const RELAXATION: f32 = 1.4;
 
 /// Most secant steps of the refinement.
 const MAX_SECANT_STEPS: u32 = 16;
@@ -846,6 +849,12 @@ impl Tracer {
         // happened to land, and plain and relaxed marching would disagree
         // about such grazing rays).
         if d > self.prev.1 {
+            // Past a closest approach the field rises and relaxed steps
+            // pass the overlap test again: relax anew (each relaxed step
+            // is still checked on its own).
+            if params.mode == MarchMode::Relaxed {
+                self.omega = RELAXATION;
+            }
             let a = if self.pp.0.is_finite() { self.pp } else { self.prev };
             let c = Closest { a, b: self.prev, c: (t, d), x: f32::NAN, iter: 0, resume: (t, d) };
             if c.lower_bound() < params.epsilon_at(t) {
