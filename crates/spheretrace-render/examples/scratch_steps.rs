@@ -8,7 +8,12 @@ fn main() {
         up: Vec3::Y,
         projection: Projection::Orthographic { height: 2.415 },
     };
-    let opts = RenderOptions { width: 1024, height: 1024, threads: Some(1), ..Default::default() };
+    let opts = RenderOptions {
+        width: std::env::var("SZ").map(|v| v.parse().unwrap()).unwrap_or(1024),
+        height: std::env::var("SZ").map(|v| v.parse().unwrap()).unwrap_or(1024),
+        threads: Some(1),
+        ..Default::default()
+    };
     let t = std::time::Instant::now();
     let (f, st) = render_geometry(&scene, &opts, &|_, _| {}).unwrap();
     println!("{:?} {:?}", t.elapsed(), st);

@@ -229,9 +229,8 @@ impl PreparedField {
 ///
 /// Scenes are usually a union of objects, and a point is near only a few of
 /// them. When the root is a union (possibly under a material tag),
-/// [`Field::distance`] evaluates the child whose bounding box is nearest
-/// first and skips every child whose box is at least as far as the best
-/// value so far: its true distance is at least its box distance, so
+/// [`Field::distance`] goes through the children in order and skips every
+/// child whose box is at least as far as the best value so far: its true distance is at least its box distance, so
 /// skipping it cannot raise the result above the true distance to the
 /// union. For exact children the result equals the reference `min`
 /// exactly; for bounds it may be larger than the reference value but is
@@ -264,9 +263,6 @@ pub struct Field<'a> {
     /// child order.
     active: Vec<u32>,
     restricted: bool,
-    /// Scratch: the active children's squared box distances at the current
-    /// point.
-    box_distances: Vec<f32>,
     /// The child that decided the last culled distance.
     winner: u32,
     evaluations: u64,
@@ -293,7 +289,6 @@ impl<'a> Field<'a> {
             evaluator: Evaluator::new(),
             active: Vec::new(),
             restricted: false,
-            box_distances: vec![0.0; n.min(BVH_MIN_CHILDREN)],
             winner: u32::MAX,
             evaluations: 0,
         }
@@ -337,39 +332,26 @@ impl<'a> Field<'a> {
                 return best;
             }
         }
-        // Box distances are true distances; compare them (squared, to save
-        // the square roots) with D/L.
+        // In child order, each child whose box is nearer than the best
+        // value so far: box distances are true distances, so a farther
+        // child cannot lower the minimum (compared squared, to save the
+        // square roots). Once inside an object (best <= 0) the value is a
+        // safe bound already.
         let n = if self.restricted { self.active.len() } else { data.children.len() };
-        if self.box_distances.len() < n {
-            self.box_distances.resize(n, 0.0);
-        }
-        let child = |k: usize| if self.restricted { self.active[k] as usize } else { k };
-        let mut first = usize::MAX;
-        let mut first_d2 = f32::INFINITY;
+        let mut best = f32::INFINITY;
+        let mut winner = u32::MAX;
         for k in 0..n {
-            let c = &data.children[child(k)];
-            let d = (c.min - q).max(q - c.max).max(Vec3A::ZERO);
-            let d2 = d.length_squared();
-            self.box_distances[k] = d2;
-            if d2 < first_d2 || first == usize::MAX {
-                (first, first_d2) = (k, d2);
-            }
-        }
-        if first == usize::MAX {
-            self.winner = u32::MAX;
-            return f32::INFINITY;
-        }
-        let mut best = data.child_distance(&mut self.evaluator, child(first), p);
-        let mut winner = first;
-        for k in 0..n {
-            if k != first && best > 0.0 && self.box_distances[k] < best * best {
-                let d = data.child_distance(&mut self.evaluator, child(k), p);
+            let i = if self.restricted { self.active[k] as usize } else { k };
+            let c = &data.children[i];
+            let d2 = (c.min - q).max(q - c.max).max(Vec3A::ZERO).length_squared();
+            if best > 0.0 && d2 < best * best {
+                let d = data.child_distance(&mut self.evaluator, i, p);
                 if d < best {
-                    (best, winner) = (d, k);
+                    (best, winner) = (d, i as u32);
                 }
             }
         }
-        self.winner = child(winner) as u32;
+        self.winner = winner;
         best
     }
 
@@ -468,13 +450,20 @@ impl<'a> Field<'a> {
     /// The unit normal and the material at a surface point `p`, for
     /// shading: [`Field::normal`] and [`Field::material`], finding the
     /// deciding child once for both.
-    pub fn surface(&mut self, p: Vec3, method: NormalMethod, material: bool) -> (Vec3, Material) {
+    ///
+    /// `winner`, when known, is the deciding child ([`March::winner`]);
+    /// otherwise it is found here among all children.
+    pub fn surface(&mut self, p: Vec3, method: NormalMethod, material: bool, winner: u32) -> (Vec3, Material) {
         if !self.culling {
             let m = if material { self.material_of(p, None) } else { Material::DEFAULT };
             return (self.normal(p, method), m);
         }
-        self.distance(p);
-        let winner = self.winner;
+        let winner = if winner == u32::MAX {
+            self.distance(p);
+            self.winner
+        } else {
+            winner
+        };
         let m = if material { self.material_of(p, Some(winner)) } else { Material::DEFAULT };
         let n = match method {
             NormalMethod::Central { delta } => {
@@ -619,6 +608,10 @@ pub struct March {
     pub steps: u32,
     /// The ray's origin was inside a solid.
     pub started_inside: bool,
+    /// For a hit on a root union: the child deciding the distance at the
+    /// hit point (among those along the ray), whose normal and material
+    /// the surface has; `u32::MAX` otherwise.
+    pub winner: u32,
 }
 
 impl March {
@@ -627,7 +620,8 @@ impl March {
     }
 
     /// A ray that misses the shape's box.
-    pub const MISS: March = March { outcome: Outcome::Miss, t: f32::INFINITY, steps: 0, started_inside: false };
+    pub const MISS: March =
+        March { outcome: Outcome::Miss, t: f32::INFINITY, steps: 0, started_inside: false, winner: u32::MAX };
 }
 
 /// Sphere-traces `ray` through `field`. See the module docs for the
@@ -644,12 +638,16 @@ pub fn march(field: &mut Field<'_>, ray: &Ray, params: &MarchParams) -> March {
         return March::MISS;
     }
     let (mut tracer, mut next) = Tracer::start(box_in, t_start, t_end);
-    let m = loop {
+    let mut m = loop {
         match next {
             Next::Eval(t) => next = tracer.feed(field.distance(ray.at(t)), params),
             Next::Done(m) => break m,
         }
     };
+    if m.is_hit() && field.culling {
+        field.distance(ray.at(m.t));
+        m.winner = field.winner;
+    }
     field.unrestrict();
     m
 }
@@ -730,7 +728,7 @@ impl Tracer {
     }
 
     fn done(&self, outcome: Outcome, t: f32) -> Next {
-        Next::Done(March { outcome, t, steps: self.steps, started_inside: self.started_inside })
+        Next::Done(March { outcome, t, steps: self.steps, started_inside: self.started_inside, winner: u32::MAX })
     }
 
     /// Takes the value `d = D/L` at the `t` last asked for.

@@ -15,10 +15,10 @@
 //!    exactly the set [`Field::restrict_to_segment`](crate::march::Field)
 //!    would give the ray alone.
 //! 2. Each step evaluates the candidates' programs on all eight lanes at
-//!    once ([`Evaluator::eval_chunk`]), with the single-ray culling rules
-//!    applied lane by lane: the child with the nearest box first, then
-//!    every other child whose box is nearer than the best value so far. A
-//!    child no live lane needs is not evaluated.
+//!    once ([`Evaluator::eval_chunk`]), with the single-ray culling rule
+//!    applied lane by lane: in child order, each child whose box is nearer
+//!    than the best value so far. A child no live lane needs is not
+//!    evaluated.
 //! 3. Each lane feeds its value to its own [`Tracer`], the same state
 //!    machine the single-ray marcher drives, so for exact fields a lane
 //!    takes the very steps the single-ray marcher would, and the hit mask
@@ -55,8 +55,6 @@ pub struct PacketTracer<'a> {
     /// The current tile's candidate children, in child order.
     tile: Vec<u32>,
     packet: Vec<Candidate>,
-    /// Squared box distances per candidate and lane.
-    box_d2: Vec<[f32; LANES]>,
     evaluations: u64,
 }
 
@@ -72,7 +70,6 @@ impl<'a> PacketTracer<'a> {
             evaluator,
             tile: Vec::new(),
             packet: Vec::new(),
-            box_d2: Vec::new(),
             evaluations: 0,
         }
     }
@@ -161,10 +158,7 @@ unsafe fn trace_avx2(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchPara
 
 type Lanes = [f32; LANES];
 
-#[inline(always)]
-fn lanes_of(m: u8) -> impl Iterator<Item = usize> {
-    (0..LANES).filter(move |l| m & (1 << l) != 0)
-}
+const NONE: u32 = u32::MAX;
 
 #[inline(always)]
 fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams) -> [March; LANES] {
@@ -205,16 +199,19 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams) -> 
         return results;
     }
     if culling && live != 0 {
+        let mut inv = [[0.0f32; 3]; LANES];
+        for (l, inv) in inv.iter_mut().enumerate() {
+            let r = ray_of(l);
+            *inv = [1.0 / r.dir.x, 1.0 / r.dir.y, 1.0 / r.dir.z];
+        }
         for &c in &pt.tile {
             let child = &data.children[c as usize];
             let mut lanes = 0u8;
-            for l in lanes_of(live) {
-                let (t0, t1, pad) = seg[l];
-                let pad = Vec3A::splat(pad.max(0.0));
-                let b = spheretrace_core::Aabb::new((child.min - pad).into(), (child.max + pad).into());
-                let r = ray_of(l);
-                if matches!(b.ray_interval(r.origin, r.dir), Some((b0, b1)) if b0 <= t1 && b1 >= t0) {
-                    lanes |= 1 << l;
+            for l in 0..LANES {
+                if live & (1 << l) != 0 {
+                    let (t0, t1, pad) = seg[l];
+                    let r = ray_of(l);
+                    lanes |= (meets(child.min, child.max, pad, r, &inv[l], t0, t1) as u8) << l;
                 }
             }
             if lanes != 0 {
@@ -225,9 +222,6 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams) -> 
         // evaluation, as in `march`.
         let covered = pt.packet.iter().fold(0u8, |m, c| m | c.lanes);
         live &= covered;
-        if pt.box_d2.len() < pt.packet.len() {
-            pt.box_d2.resize(pt.packet.len(), [0.0; LANES]);
-        }
     }
 
     let point = |want: &Lanes| {
@@ -243,8 +237,11 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams) -> 
     while live != 0 {
         let p = point(&want);
         pt.evaluations += live.count_ones() as u64;
-        let best = eval_packet(pt, &p, live);
-        for l in lanes_of(live) {
+        let (best, _) = eval_packet(pt, &p, live);
+        for l in 0..LANES {
+            if live & (1 << l) == 0 {
+                continue;
+            }
             match tracers[l].feed(best[l], params) {
                 Next::Eval(t) => want[l] = t,
                 Next::Done(m) => {
@@ -255,78 +252,102 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams) -> 
         }
     }
 
+    // The deciding child at each hit, for its normal and material.
+    if culling {
+        let mut hits = 0u8;
+        let mut at = [0.0; LANES];
+        for l in 0..n {
+            if results[l].is_hit() {
+                hits |= 1 << l;
+                at[l] = results[l].t;
+            }
+        }
+        if hits != 0 {
+            pt.evaluations += hits.count_ones() as u64;
+            let (_, w) = eval_packet(pt, &point(&at), hits);
+            for l in 0..n {
+                if hits & (1 << l) != 0 {
+                    results[l].winner = w[l];
+                }
+            }
+        }
+    }
     results
 }
 
 /// The culled union at the lanes of `live` (the rules of
-/// `Field::distance`, lane by lane): `D/L`.
+/// `Field::distance`, lane by lane): `D/L`, and the deciding child of
+/// each lane.
 #[inline(always)]
-fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3], live: u8) -> Lanes {
+fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3], live: u8) -> (Lanes, [u32; LANES]) {
     let data = pt.data;
     let progs = data.programs.as_ref().expect("compiled");
     let mut best = [f32::INFINITY; LANES];
+    let mut winner = [NONE; LANES];
     if data.children.is_empty() {
         let root = progs.root.as_ref().expect("a root program when there are no children");
         let d = pt.evaluator.eval_chunk(root, *p);
         for l in 0..LANES {
             best[l] = d[l] * data.inv_lipschitz;
         }
-        return best;
+        return (best, winner);
     }
-    // Squared box distances, and each lane's nearest box.
-    let mut first = [usize::MAX; LANES];
-    let mut first_d2 = [f32::INFINITY; LANES];
-    for (k, c) in pt.packet.iter().enumerate() {
+    // In child order, every child whose box is nearer than the best value
+    // so far. The masks are computed lane-wise without branches (`&`,
+    // selects), so the loops vectorise.
+    let PacketTracer { evaluator, packet, .. } = pt;
+    for c in packet.iter() {
         let child = &data.children[c.child as usize];
         let (min, max) = (child.min, child.max);
-        let mut d2 = [0.0; LANES];
+        let on = c.lanes & live;
+        let mut need = [0u32; LANES];
         for l in 0..LANES {
             let ex = (min.x - p[0][l]).max(p[0][l] - max.x).max(0.0);
             let ey = (min.y - p[1][l]).max(p[1][l] - max.y).max(0.0);
             let ez = (min.z - p[2][l]).max(p[2][l] - max.z).max(0.0);
-            d2[l] = ex * ex + ey * ey + ez * ez;
+            let d2 = ex * ex + ey * ey + ez * ez;
+            let want = ((on >> l) & 1 != 0) & (best[l] > 0.0) & (d2 < best[l] * best[l]);
+            need[l] = (want as u32) << l;
         }
-        pt.box_d2[k] = d2;
-        for l in lanes_of(c.lanes & live) {
-            if d2[l] < first_d2[l] || first[l] == usize::MAX {
-                (first[l], first_d2[l]) = (k, d2[l]);
-            }
-        }
-    }
-    // Each lane's nearest box first...
-    for k in 0..pt.packet.len() {
-        let mut need = 0u8;
-        for l in lanes_of(pt.packet[k].lanes & live) {
-            if first[l] == k {
-                need |= 1 << l;
-            }
-        }
+        let need = need.iter().fold(0, |a, &x| a | x) as u8;
         if need != 0 {
-            let d = eval_child(&mut pt.evaluator, data, pt.packet[k].child as usize, p);
-            for l in lanes_of(need) {
-                best[l] = d[l];
+            let d = eval_child(evaluator, data, c.child as usize, p);
+            for l in 0..LANES {
+                let better = ((need >> l) & 1 != 0) & (d[l] < best[l]);
+                best[l] = if better { d[l] } else { best[l] };
+                winner[l] = if better { c.child } else { winner[l] };
             }
         }
     }
-    // ...then, in order, every child whose box is nearer than the best.
-    for k in 0..pt.packet.len() {
-        let mut need = 0u8;
-        let d2 = pt.box_d2[k];
-        for l in lanes_of(pt.packet[k].lanes & live) {
-            if first[l] != k && best[l] > 0.0 && d2[l] < best[l] * best[l] {
-                need |= 1 << l;
-            }
-        }
-        if need != 0 {
-            let d = eval_child(&mut pt.evaluator, data, pt.packet[k].child as usize, p);
-            for l in lanes_of(need) {
-                if d[l] < best[l] {
-                    best[l] = d[l];
-                }
-            }
-        }
+    (best, winner)
+}
+
+/// Whether the box `[min, max]` grown by `pad` meets `ray(t0..=t1)`: the
+/// test of `Field::restrict_to_segment` (`Aabb::ray_interval`, the same
+/// operations in the same order), with the ray's reciprocal direction
+/// `inv` computed once.
+#[inline(always)]
+fn meets(min: Vec3A, max: Vec3A, pad: f32, ray: &Ray, inv: &[f32; 3], t0: f32, t1: f32) -> bool {
+    let pad = pad.max(0.0);
+    let (lo, hi) = (min - Vec3A::splat(pad), max + Vec3A::splat(pad));
+    if lo.cmpgt(hi).any() {
+        return false;
     }
-    best
+    let (o, d) = (ray.origin, ray.dir);
+    let (mut near, mut far) = (f32::NEG_INFINITY, f32::INFINITY);
+    for i in 0..3 {
+        if d[i] == 0.0 {
+            if o[i] < lo[i] || o[i] > hi[i] {
+                return false;
+            }
+            continue;
+        }
+        let a = (lo[i] - o[i]) * inv[i];
+        let b = (hi[i] - o[i]) * inv[i];
+        near = near.max(a.min(b));
+        far = far.min(a.max(b));
+    }
+    near <= far && near <= t1 && far >= t0
 }
 
 /// `D_c/L_c` of child `c` at the eight points.

@@ -368,7 +368,7 @@ impl<'a> Shader<'a> {
             };
         }
         let position = ray.at(m.t);
-        let (mut normal, material) = self.field.surface(position, self.settings.normal, !geometry);
+        let (mut normal, material) = self.field.surface(position, self.settings.normal, !geometry, m.winner);
         if normal == Vec3::ZERO {
             normal = -ray.dir;
         }
@@ -421,7 +421,7 @@ impl<'a> Shader<'a> {
             return (m, None);
         }
         let position = ray.at(m.t);
-        let (mut normal, material) = self.field.surface(position, self.settings.normal, true);
+        let (mut normal, material) = self.field.surface(position, self.settings.normal, true, m.winner);
         if normal == Vec3::ZERO {
             // A vanishing gradient (a medial point): face the viewer.
             normal = -ray.dir;
