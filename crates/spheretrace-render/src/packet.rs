@@ -7,24 +7,27 @@
 //! tile's frustum: the four planes through the eye (or, orthographic, along
 //! the view direction) and the tile's pixel corners. Every ray through the
 //! tile lies inside it, supersamples included, so the objects left out
-//! cannot matter to any of them. [`PacketTracer::trace`] then marches a row
-//! of up to eight rays together:
+//! cannot matter to any of them. [`PacketTracer::trace`] then marches the
+//! tile's rays eight at a time:
 //!
-//! 1. Each lane clips its ray to the shape's box and, from the tile's
+//! 1. Each ray is clipped to the shape's box and, from the tile's
 //!    candidates, marks the children whose grown boxes its segment meets:
 //!    exactly the set [`Field::restrict_to_segment`](crate::march::Field)
-//!    would give the ray alone.
-//! 2. Each step evaluates the candidates' programs on all eight lanes at
+//!    would give the ray alone. Rays that meet none are misses.
+//! 2. Eight lanes march eight rays; a lane whose ray is done takes the next
+//!    ray of the tile at once, so a few slow grazing rays do not hold up
+//!    the others.
+//! 3. Each step evaluates the candidates' programs on all eight lanes at
 //!    once ([`Evaluator::eval_chunk`]), with the single-ray culling rule
 //!    applied lane by lane: in child order, each child whose box is nearer
 //!    than the best value so far. A child no live lane needs is not
 //!    evaluated.
-//! 3. Each lane feeds its value to its own [`Tracer`], the same state
+//! 4. Each lane feeds its value to its own [`Tracer`], the same state
 //!    machine the single-ray marcher drives, so for exact fields a lane
 //!    takes the very steps the single-ray marcher would, and the hit mask
 //!    and depths match it (the engines tests check this on every built-in
 //!    scene).
-//! 4. Normals and materials at the hits come from the single-ray code
+//! 5. Normals and materials at the hits come from the single-ray code
 //!    ([`Field::surface`](crate::march::Field::surface)), so the packet
 //!    engine's images are those of the single-ray engines bit for bit.
 //!
@@ -55,6 +58,13 @@ pub struct PacketTracer<'a> {
     /// The current tile's candidate children, in child order.
     tile: Vec<u32>,
     packet: Vec<Candidate>,
+    /// Scratch of [`PacketTracer::trace`]: per ray its candidate bits and
+    /// segment, the rays still to march, and the tile candidate of each
+    /// packet candidate.
+    masks: Vec<u64>,
+    segments: Vec<(f32, f32, f32, f32)>,
+    queue: Vec<u32>,
+    slots: Vec<u32>,
     evaluations: u64,
 }
 
@@ -70,6 +80,10 @@ impl<'a> PacketTracer<'a> {
             evaluator,
             tile: Vec::new(),
             packet: Vec::new(),
+            masks: Vec::new(),
+            segments: Vec::new(),
+            queue: Vec::new(),
+            slots: Vec::new(),
             evaluations: 0,
         }
     }
@@ -135,25 +149,25 @@ impl<'a> PacketTracer<'a> {
         }
     }
 
-    /// Marches `rays` (at most [`LANES`]) through the field with
-    /// `params`; the tile's candidates must have been collected for a
-    /// rectangle containing them. Normals use `normal`.
-    pub fn trace(&mut self, rays: &[Ray], params: &MarchParams) -> [March; LANES] {
-        assert!(!rays.is_empty() && rays.len() <= LANES, "a packet holds 1 to {LANES} rays");
+    /// Marches `rays` (any number; a tile's worth is best) through the
+    /// field with `params`, eight at a time, and writes their marches to
+    /// `out` in order. The tile's candidates must have been collected for
+    /// a rectangle containing the rays.
+    pub fn trace(&mut self, rays: &[Ray], params: &MarchParams, out: &mut Vec<March>) {
         match self.backend {
             #[cfg(target_arch = "x86_64")]
             // SAFETY: the evaluator's backend is AVX2 only when the CPU has
             // AVX2 and FMA (`Backend::is_available`).
-            Backend::Avx2 => unsafe { trace_avx2(self, rays, params) },
-            _ => trace_impl(self, rays, params),
+            Backend::Avx2 => unsafe { trace_avx2(self, rays, params, out) },
+            _ => trace_impl(self, rays, params, out),
         }
     }
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn trace_avx2(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams) -> [March; LANES] {
-    trace_impl(pt, rays, params)
+unsafe fn trace_avx2(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out: &mut Vec<March>) {
+    trace_impl(pt, rays, params, out)
 }
 
 type Lanes = [f32; LANES];
@@ -161,81 +175,110 @@ type Lanes = [f32; LANES];
 const NONE: u32 = u32::MAX;
 
 #[inline(always)]
-fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams) -> [March; LANES] {
+fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out: &mut Vec<March>) {
     let data = pt.data;
-    let n = rays.len();
     let culling = !data.children.is_empty();
-    let mut results = [March::MISS; LANES];
+    out.clear();
+    out.resize(rays.len(), March::MISS);
+    if culling && pt.tile.is_empty() {
+        return;
+    }
+
+    // Each ray's segment and, over the tile's candidates, the children
+    // whose grown boxes it meets (the test of `Field::restrict_to_segment`):
+    // a bit set per ray, `words` 64-bit words each. The packet's candidates
+    // are those some ray needs.
+    let nt = pt.tile.len();
+    let words = nt.div_ceil(64).max(1);
+    pt.masks.clear();
+    pt.masks.resize(rays.len() * words, 0);
+    pt.queue.clear();
+    pt.segments.clear();
+    let mut needed = vec![0u64; words];
+    for (r, ray) in rays.iter().enumerate() {
+        let Some((box_in, t_start, t_end)) = params.segment(&data.bounds, ray) else {
+            pt.segments.push((0.0, 0.0, 0.0, 0.0));
+            continue;
+        };
+        let pad = params.pad(t_end);
+        pt.segments.push((box_in, t_start, t_end, pad));
+        if culling {
+            let inv = [1.0 / ray.dir.x, 1.0 / ray.dir.y, 1.0 / ray.dir.z];
+            let m = &mut pt.masks[r * words..(r + 1) * words];
+            for (k, &c) in pt.tile.iter().enumerate() {
+                let child = &data.children[c as usize];
+                if meets(child.min, child.max, pad, ray, &inv, t_start, t_end) {
+                    m[k / 64] |= 1 << (k % 64);
+                }
+            }
+            // A ray whose segment meets no object misses without an
+            // evaluation, as in `march`.
+            if m.iter().all(|&w| w == 0) {
+                continue;
+            }
+            for (n, &w) in needed.iter_mut().zip(m.iter()) {
+                *n |= w;
+            }
+        }
+        pt.queue.push(r as u32);
+    }
+    // Candidate k of the packet is tile candidate `slot[k]`.
+    pt.packet.clear();
+    pt.slots.clear();
+    if culling {
+        for (k, &c) in pt.tile.iter().enumerate() {
+            if needed[k / 64] & (1 << (k % 64)) != 0 {
+                pt.packet.push(Candidate { child: c, lanes: 0 });
+                pt.slots.push(k as u32);
+            }
+        }
+    }
+
+    // Eight lanes, each marching one ray of the queue; a lane whose ray is
+    // done takes the next one.
+    let mut lane_ray = [NONE; LANES];
     let mut tracers = [Tracer::start(0.0, 0.0, 0.0).0; LANES];
     let mut want: Lanes = [0.0; LANES];
-    let mut seg = [(0.0f32, 0.0f32, 0.0f32); LANES];
+    let (mut ox, mut oy, mut oz, mut dx, mut dy, mut dz) =
+        ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    let mut next_in_queue = 0;
     let mut live = 0u8;
-    for (l, ray) in rays.iter().enumerate() {
-        if let Some((box_in, t_start, t_end)) = params.segment(&data.bounds, ray) {
+    let mut hits: Vec<u32> = Vec::new();
+    loop {
+        // Refill the free lanes.
+        let mut changed = false;
+        for l in 0..LANES {
+            if live & (1 << l) != 0 || next_in_queue >= pt.queue.len() {
+                continue;
+            }
+            let r = pt.queue[next_in_queue];
+            next_in_queue += 1;
+            let ray = &rays[r as usize];
+            let (box_in, t_start, t_end, _) = pt.segments[r as usize];
             let (tr, next) = Tracer::start(box_in, t_start, t_end);
             tracers[l] = tr;
             want[l] = match next {
                 Next::Eval(t) => t,
                 Next::Done(_) => unreachable!("a march starts with an evaluation"),
             };
-            seg[l] = (t_start, t_end, params.pad(t_end));
+            (ox[l], oy[l], oz[l]) = (ray.origin.x, ray.origin.y, ray.origin.z);
+            (dx[l], dy[l], dz[l]) = (ray.dir.x, ray.dir.y, ray.dir.z);
+            lane_ray[l] = r;
             live |= 1 << l;
+            changed = true;
         }
-    }
-    // Unused lanes repeat the first ray.
-    let ray_of = |l: usize| if l < n { &rays[l] } else { &rays[0] };
-    let (mut ox, mut oy, mut oz, mut dx, mut dy, mut dz) =
-        ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
-    for l in 0..LANES {
-        let r = ray_of(l);
-        (ox[l], oy[l], oz[l]) = (r.origin.x, r.origin.y, r.origin.z);
-        (dx[l], dy[l], dz[l]) = (r.dir.x, r.dir.y, r.dir.z);
-    }
-
-    // The packet's candidates: those of the tile whose grown boxes meet a
-    // lane's segment, the test of `Field::restrict_to_segment`.
-    pt.packet.clear();
-    if culling && live != 0 && pt.tile.is_empty() {
-        return results;
-    }
-    if culling && live != 0 {
-        let mut inv = [[0.0f32; 3]; LANES];
-        for (l, inv) in inv.iter_mut().enumerate() {
-            let r = ray_of(l);
-            *inv = [1.0 / r.dir.x, 1.0 / r.dir.y, 1.0 / r.dir.z];
+        if live == 0 {
+            break;
         }
-        for &c in &pt.tile {
-            let child = &data.children[c as usize];
-            let mut lanes = 0u8;
-            for l in 0..LANES {
-                if live & (1 << l) != 0 {
-                    let (t0, t1, pad) = seg[l];
-                    let r = ray_of(l);
-                    lanes |= (meets(child.min, child.max, pad, r, &inv[l], t0, t1) as u8) << l;
-                }
-            }
-            if lanes != 0 {
-                pt.packet.push(Candidate { child: c, lanes });
-            }
+        if changed && culling {
+            set_lanes(pt, &lane_ray, live, words);
         }
-        // A lane whose segment meets no object misses without an
-        // evaluation, as in `march`.
-        let covered = pt.packet.iter().fold(0u8, |m, c| m | c.lanes);
-        live &= covered;
-    }
-
-    let point = |want: &Lanes| {
         let mut p = [[0.0; LANES]; 3];
         for l in 0..LANES {
             p[0][l] = ox[l] + dx[l] * want[l];
             p[1][l] = oy[l] + dy[l] * want[l];
             p[2][l] = oz[l] + dz[l] * want[l];
         }
-        p
-    };
-
-    while live != 0 {
-        let p = point(&want);
         pt.evaluations += live.count_ones() as u64;
         let (best, _) = eval_packet(pt, &p, live);
         for l in 0..LANES {
@@ -245,34 +288,54 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams) -> 
             match tracers[l].feed(best[l], params) {
                 Next::Eval(t) => want[l] = t,
                 Next::Done(m) => {
-                    results[l] = m;
+                    let r = lane_ray[l];
+                    out[r as usize] = m;
+                    if m.is_hit() && culling {
+                        hits.push(r);
+                    }
                     live &= !(1 << l);
+                    lane_ray[l] = NONE;
                 }
             }
         }
     }
 
-    // The deciding child at each hit, for its normal and material.
-    if culling {
-        let mut hits = 0u8;
-        let mut at = [0.0; LANES];
-        for l in 0..n {
-            if results[l].is_hit() {
-                hits |= 1 << l;
-                at[l] = results[l].t;
-            }
+    // The deciding child at each hit, for its normal and material: the
+    // culled union once more at the hit point, eight hits at a time.
+    for chunk in hits.chunks(LANES) {
+        let mut p = [[0.0; LANES]; 3];
+        let mut lanes = [NONE; LANES];
+        let mut live = 0u8;
+        for (l, &r) in chunk.iter().enumerate() {
+            let ray = &rays[r as usize];
+            let q = ray.at(out[r as usize].t);
+            (p[0][l], p[1][l], p[2][l]) = (q.x, q.y, q.z);
+            lanes[l] = r;
+            live |= 1 << l;
         }
-        if hits != 0 {
-            pt.evaluations += hits.count_ones() as u64;
-            let (_, w) = eval_packet(pt, &point(&at), hits);
-            for l in 0..n {
-                if hits & (1 << l) != 0 {
-                    results[l].winner = w[l];
-                }
-            }
+        set_lanes(pt, &lanes, live, words);
+        pt.evaluations += live.count_ones() as u64;
+        let (_, w) = eval_packet(pt, &p, live);
+        for (l, &r) in chunk.iter().enumerate() {
+            out[r as usize].winner = w[l];
         }
     }
-    results
+}
+
+/// Sets each packet candidate's lane mask from the candidate bits of the
+/// rays in the lanes.
+#[inline(always)]
+fn set_lanes(pt: &mut PacketTracer<'_>, lane_ray: &[u32; LANES], live: u8, words: usize) {
+    for (c, &k) in pt.packet.iter_mut().zip(&pt.slots) {
+        let (w, b) = ((k / 64) as usize, k % 64);
+        let mut lanes = 0u8;
+        for (l, &r) in lane_ray.iter().enumerate() {
+            if live & (1 << l) != 0 {
+                lanes |= (((pt.masks[r as usize * words + w] >> b) & 1) as u8) << l;
+            }
+        }
+        c.lanes = lanes;
+    }
 }
 
 /// The culled union at the lanes of `live` (the rules of

@@ -35,7 +35,7 @@ use crate::shade::{PixelSample, PreparedLight, Shader};
 /// bottom edges).
 pub const TILE_SIZE: u32 = 32;
 /// The packet marcher works on sub-tiles of `PACKET_TILE × PACKET_TILE`
-/// pixels, one row of a sub-tile per packet.
+/// pixels, each with its own candidate objects.
 pub const PACKET_TILE: u32 = 8;
 /// Largest image side accepted.
 pub const MAX_SIDE: u32 = 32768;
@@ -413,7 +413,8 @@ impl Job<'_> {
         if spp > 1 {
             stats.supersampled_pixels = (tw * th) as u64;
         }
-        let mut rays = Vec::with_capacity(PACKET_TILE as usize);
+        let mut rays = Vec::with_capacity((PACKET_TILE * PACKET_TILE) as usize);
+        let mut marches = Vec::with_capacity(rays.capacity());
         for sy in (0..tile.h).step_by(PACKET_TILE as usize) {
             for sx in (0..tile.w).step_by(PACKET_TILE as usize) {
                 let (x0, y0) = (tile.x0 + sx, tile.y0 + sy);
@@ -421,21 +422,23 @@ impl Job<'_> {
                 tracer.tile_candidates(&self.camera, (x0 as f32, y0 as f32), (x1 as f32, y1 as f32), pad);
                 for &((fx, fy), shaded, aov) in &samples {
                     let shade = shaded && !self.geometry;
+                    rays.clear();
                     for j in y0..y1 {
-                        rays.clear();
                         rays.extend((x0..x1).map(|i| self.camera.ray(i as f32 + fx, j as f32 + fy)));
-                        let results = tracer.trace(&rays, &params);
-                        for (k, (ray, r)) in rays.iter().zip(&results).enumerate() {
-                            let s = shader.finish(ray, r, shade, self.geometry);
-                            stats.primary_rays += 1;
-                            stats.primary_steps += s.steps as u64;
-                            let idx = (j - tile.y0) as usize * tw + (x0 - tile.x0) as usize + k;
-                            if shaded {
-                                sums[idx] += s.color;
-                            }
-                            if aov {
-                                out[idx] = s;
-                            }
+                    }
+                    tracer.trace(&rays, &params, &mut marches);
+                    let row = (x1 - x0) as usize;
+                    for (k, (ray, m)) in rays.iter().zip(&marches).enumerate() {
+                        let s = shader.finish(ray, m, shade, self.geometry);
+                        stats.primary_rays += 1;
+                        stats.primary_steps += s.steps as u64;
+                        let (j, i) = (y0 as usize + k / row, x0 as usize + k % row);
+                        let idx = (j - tile.y0 as usize) * tw + i - tile.x0 as usize;
+                        if shaded {
+                            sums[idx] += s.color;
+                        }
+                        if aov {
+                            out[idx] = s;
                         }
                     }
                 }
