@@ -122,8 +122,18 @@ impl Compiler {
                         _ => break,
                     }
                 }
-                let q = self.map(p, m);
-                let a = self.value(s, q);
+                // A translated primitive (most objects of a scene) needs no
+                // point register: the offset goes with the primitive.
+                let a = match s.node() {
+                    Node::Primitive(prim) if m.matrix3 == glam::Mat3A::IDENTITY => {
+                        let (prim, offset) = (prim.clone(), m.translation.into());
+                        self.emit(|dst| Instr::PrimAt { dst, p, offset, prim })
+                    }
+                    _ => {
+                        let q = self.map(p, m);
+                        self.value(s, q)
+                    }
+                };
                 if factor == 1.0 {
                     a
                 } else {
@@ -185,7 +195,7 @@ fn visit(i: &mut Instr, f: &mut impl FnMut(Role, &mut Reg)) {
             f(ReadPoint, src);
             f(WritePoint, dst);
         }
-        Instr::Prim { dst, p, .. } | Instr::Fallback { dst, p, .. } => {
+        Instr::Prim { dst, p, .. } | Instr::PrimAt { dst, p, .. } | Instr::Fallback { dst, p, .. } => {
             f(ReadPoint, p);
             f(WriteValue, dst);
         }

@@ -64,6 +64,9 @@ pub struct Evaluator {
     values: Vec<f32>,
     lane_points: Vec<LanePoint>,
     lane_values: Vec<Lane>,
+    /// Register files of batches, [`lanes::BLOCK`] chunks per register.
+    block_points: Vec<LanePoint>,
+    block_values: Vec<Lane>,
     evaluations: u64,
 }
 
@@ -87,6 +90,8 @@ impl Evaluator {
             values: Vec::new(),
             lane_points: Vec::new(),
             lane_values: Vec::new(),
+            block_points: Vec::new(),
+            block_values: Vec::new(),
             evaluations: 0,
         })
     }
@@ -130,6 +135,9 @@ impl Evaluator {
                     pts[*dst as usize] = q - q.clamp(-*h, *h);
                 }
                 Instr::Prim { dst, p, prim } => vals[*dst as usize] = prim.distance(pts[*p as usize]),
+                Instr::PrimAt { dst, p, offset, prim } => {
+                    vals[*dst as usize] = prim.distance(pts[*p as usize] + *offset)
+                }
                 Instr::Const { dst, v } => vals[*dst as usize] = *v,
                 Instr::Min { dst, a, b } => {
                     let (a, b) = (vals[*a as usize], vals[*b as usize]);
@@ -211,9 +219,15 @@ impl Evaluator {
         let n = out.len();
         assert!(x.len() == n && y.len() == n && z.len() == n, "eval_batch: slices differ in length");
         self.evaluations += n as u64;
-        self.reserve(program);
         let prog = &program.0;
-        let (pts, vals) = (&mut self.lane_points[..], &mut self.lane_values[..]);
+        let (np, nv) = (prog.point_regs * lanes::BLOCK, prog.value_regs * lanes::BLOCK);
+        if self.block_points.len() < np {
+            self.block_points.resize(np, [[0.0; LANES]; 3]);
+        }
+        if self.block_values.len() < nv {
+            self.block_values.resize(nv, [0.0; LANES]);
+        }
+        let (pts, vals) = (&mut self.block_points[..], &mut self.block_values[..]);
         let output = prog.output as usize;
         match self.backend {
             Backend::Portable => lanes::run_all(&prog.instrs, output, (x, y, z), out, pts, vals),

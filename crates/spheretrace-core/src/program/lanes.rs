@@ -125,74 +125,135 @@ fn chamfer(op: BoolOp, a: &Lane, b: &Lane, k: f32) -> Lane {
     }
 }
 
+/// Chunks per block of [`run_all`]: each instruction runs over the whole
+/// block before the next, so its dispatch is paid once per 256 points.
+pub(super) const BLOCK: usize = 32;
+
 /// Runs `instrs` on one chunk whose input point is already in `points[0]`.
 #[inline(always)]
 pub(super) fn run_chunk(instrs: &[Instr], points: &mut [LanePoint], values: &mut [Lane]) {
+    run_block::<1>(instrs, points, values, 1);
+}
+
+/// Runs `instrs` on `n <= S` chunks at once: register `r` of chunk `c`
+/// lives at `r·S + c`, the inputs in `points[0..n]`.
+#[inline(always)]
+fn run_block<const S: usize>(instrs: &[Instr], points: &mut [LanePoint], values: &mut [Lane], n: usize) {
+    debug_assert!(n <= S);
+    // `$c` runs over the chunks; `$p(r)`, `$v(r)` index register `r`.
+    macro_rules! chunks {
+        (|$c:ident| $body:block) => {
+            for $c in 0..n {
+                $body
+            }
+        };
+    }
+    let pi = |r: u32, c: usize| r as usize * S + c;
     for instr in instrs {
         match instr {
             Instr::Affine { dst, src, m } => {
-                let [x, y, z] = points[*src as usize];
                 let (c0, c1, c2, t) = (m.matrix3.x_axis, m.matrix3.y_axis, m.matrix3.z_axis, m.translation);
-                let mut r = [[0.0; LANES]; 3];
-                for i in 0..LANES {
-                    r[0][i] = c0.x * x[i] + c1.x * y[i] + c2.x * z[i] + t.x;
-                    r[1][i] = c0.y * x[i] + c1.y * y[i] + c2.y * z[i] + t.y;
-                    r[2][i] = c0.z * x[i] + c1.z * y[i] + c2.z * z[i] + t.z;
+                if m.matrix3 == glam::Mat3A::IDENTITY {
+                    // A translation (most transforms in a scene): three adds.
+                    chunks!(|c| {
+                        let [x, y, z] = points[pi(*src, c)];
+                        points[pi(*dst, c)] = [map1(&x, |v| v + t.x), map1(&y, |v| v + t.y), map1(&z, |v| v + t.z)];
+                    });
+                } else {
+                    chunks!(|c| {
+                        let [x, y, z] = points[pi(*src, c)];
+                        let mut r = [[0.0; LANES]; 3];
+                        for i in 0..LANES {
+                            r[0][i] = c0.x * x[i] + c1.x * y[i] + c2.x * z[i] + t.x;
+                            r[1][i] = c0.y * x[i] + c1.y * y[i] + c2.y * z[i] + t.y;
+                            r[2][i] = c0.z * x[i] + c1.z * y[i] + c2.z * z[i] + t.z;
+                        }
+                        points[pi(*dst, c)] = r;
+                    });
                 }
-                points[*dst as usize] = r;
             }
-            Instr::Mirror { dst, src, axes } => {
-                let mut r = points[*src as usize];
+            Instr::Mirror { dst, src, axes } => chunks!(|c| {
+                let mut r = points[pi(*src, c)];
                 for (a, r) in r.iter_mut().enumerate() {
                     if axes.test(a) {
                         *r = map1(r, f32::abs);
                     }
                 }
-                points[*dst as usize] = r;
-            }
-            Instr::Elongate { dst, src, h } => {
-                let mut r = points[*src as usize];
+                points[pi(*dst, c)] = r;
+            }),
+            Instr::Elongate { dst, src, h } => chunks!(|c| {
+                let mut r = points[pi(*src, c)];
                 for (a, r) in r.iter_mut().enumerate() {
                     let h = h[a];
                     *r = map1(r, |v| v - v.max(-h).min(h));
                 }
-                points[*dst as usize] = r;
+                points[pi(*dst, c)] = r;
+            }),
+            Instr::Prim { dst, p, prim } => chunks!(|c| {
+                values[pi(*dst, c)] = primitive(prim, &points[pi(*p, c)]);
+            }),
+            Instr::PrimAt { dst, p, offset, prim } => {
+                let o = *offset;
+                // The common primitives with the match hoisted out of the
+                // chunk loop.
+                match prim {
+                    Primitive::Sphere(s) => chunks!(|c| {
+                        let [x, y, z] = &points[pi(*p, c)];
+                        let mut r = [0.0; LANES];
+                        for i in 0..LANES {
+                            let (x, y, z) = (x[i] + o.x, y[i] + o.y, z[i] + o.z);
+                            r[i] = (x * x + y * y + z * z).sqrt() - s.radius;
+                        }
+                        values[pi(*dst, c)] = r;
+                    }),
+                    _ => chunks!(|c| {
+                        let [x, y, z] = &points[pi(*p, c)];
+                        let q = [map1(x, |v| v + o.x), map1(y, |v| v + o.y), map1(z, |v| v + o.z)];
+                        values[pi(*dst, c)] = primitive(prim, &q);
+                    }),
+                }
             }
-            Instr::Prim { dst, p, prim } => values[*dst as usize] = primitive(prim, &points[*p as usize]),
-            Instr::Const { dst, v } => values[*dst as usize] = [*v; LANES],
-            Instr::Min { dst, a, b } => {
-                values[*dst as usize] =
-                    map2(&values[*a as usize], &values[*b as usize], |a, b| if b < a { b } else { a })
-            }
-            Instr::Max { dst, a, b } => {
-                values[*dst as usize] =
-                    map2(&values[*a as usize], &values[*b as usize], |a, b| if b > a { b } else { a })
-            }
-            Instr::Difference { dst, a, b } => {
-                values[*dst as usize] =
-                    map2(&values[*a as usize], &values[*b as usize], |a, b| if -b > a { -b } else { a })
-            }
-            Instr::Smooth { op, dst, a, b, k } => {
-                values[*dst as usize] = smooth(*op, &values[*a as usize], &values[*b as usize], *k)
-            }
-            Instr::Chamfer { op, dst, a, b, k } => {
-                values[*dst as usize] = chamfer(*op, &values[*a as usize], &values[*b as usize], *k)
-            }
-            Instr::Scale { dst, a, k } => values[*dst as usize] = map1(&values[*a as usize], |v| v * k),
-            Instr::Offset { dst, a, k } => values[*dst as usize] = map1(&values[*a as usize], |v| v - k),
-            Instr::Shell { dst, a, t } => values[*dst as usize] = map1(&values[*a as usize], |v| v.abs() - t),
-            Instr::Displace { dst, a, p, pattern, amplitude, frequency } => {
-                let d = per_point(&points[*p as usize], |q| amplitude * pattern.value(q * *frequency));
-                values[*dst as usize] = map2(&values[*a as usize], &d, |a, d| a + d);
-            }
-            Instr::Fallback { dst, p, shape } => {
-                values[*dst as usize] = per_point(&points[*p as usize], |q| shape.distance(q))
-            }
+            Instr::Const { dst, v } => chunks!(|c| {
+                values[pi(*dst, c)] = [*v; LANES];
+            }),
+            Instr::Min { dst, a, b } => chunks!(|c| {
+                values[pi(*dst, c)] = map2(&values[pi(*a, c)], &values[pi(*b, c)], |a, b| if b < a { b } else { a });
+            }),
+            Instr::Max { dst, a, b } => chunks!(|c| {
+                values[pi(*dst, c)] = map2(&values[pi(*a, c)], &values[pi(*b, c)], |a, b| if b > a { b } else { a });
+            }),
+            Instr::Difference { dst, a, b } => chunks!(|c| {
+                values[pi(*dst, c)] = map2(&values[pi(*a, c)], &values[pi(*b, c)], |a, b| if -b > a { -b } else { a });
+            }),
+            Instr::Smooth { op, dst, a, b, k } => chunks!(|c| {
+                values[pi(*dst, c)] = smooth(*op, &values[pi(*a, c)], &values[pi(*b, c)], *k);
+            }),
+            Instr::Chamfer { op, dst, a, b, k } => chunks!(|c| {
+                values[pi(*dst, c)] = chamfer(*op, &values[pi(*a, c)], &values[pi(*b, c)], *k);
+            }),
+            Instr::Scale { dst, a, k } => chunks!(|c| {
+                values[pi(*dst, c)] = map1(&values[pi(*a, c)], |v| v * k);
+            }),
+            Instr::Offset { dst, a, k } => chunks!(|c| {
+                values[pi(*dst, c)] = map1(&values[pi(*a, c)], |v| v - k);
+            }),
+            Instr::Shell { dst, a, t } => chunks!(|c| {
+                values[pi(*dst, c)] = map1(&values[pi(*a, c)], |v| v.abs() - t);
+            }),
+            Instr::Displace { dst, a, p, pattern, amplitude, frequency } => chunks!(|c| {
+                let d = per_point(&points[pi(*p, c)], |q| amplitude * pattern.value(q * *frequency));
+                values[pi(*dst, c)] = map2(&values[pi(*a, c)], &d, |a, d| a + d);
+            }),
+            Instr::Fallback { dst, p, shape } => chunks!(|c| {
+                values[pi(*dst, c)] = per_point(&points[pi(*p, c)], |q| shape.distance(q));
+            }),
         }
     }
 }
 
-/// Every chunk of the batch; a short last chunk repeats its last point.
+/// Every chunk of the batch, [`BLOCK`] chunks at a time; a short last
+/// chunk repeats its last point. The register files must hold
+/// `registers · BLOCK` entries.
 #[inline(always)]
 pub(super) fn run_all(
     instrs: &[Instr],
@@ -205,17 +266,24 @@ pub(super) fn run_all(
     let n = out.len();
     let mut start = 0;
     while start < n {
-        let len = (n - start).min(LANES);
-        let mut p = [[0.0; LANES]; 3];
-        for i in 0..LANES {
-            let j = start + i.min(len - 1);
-            p[0][i] = x[j];
-            p[1][i] = y[j];
-            p[2][i] = z[j];
+        let len = (n - start).min(LANES * BLOCK);
+        let chunks = len.div_ceil(LANES);
+        for c in 0..chunks {
+            let mut p = [[0.0; LANES]; 3];
+            for i in 0..LANES {
+                let j = start + (c * LANES + i).min(len - 1);
+                p[0][i] = x[j];
+                p[1][i] = y[j];
+                p[2][i] = z[j];
+            }
+            points[c] = p;
         }
-        points[0] = p;
-        run_chunk(instrs, points, values);
-        out[start..start + len].copy_from_slice(&values[output][..len]);
+        run_block::<BLOCK>(instrs, points, values, chunks);
+        for c in 0..chunks {
+            let k = c * LANES;
+            let m = (len - k).min(LANES);
+            out[start + k..start + k + m].copy_from_slice(&values[output * BLOCK + c][..m]);
+        }
         start += len;
     }
 }

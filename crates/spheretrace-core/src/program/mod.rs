@@ -28,6 +28,7 @@
 //! | `Mirror { dst, src, axes }` | `P[dst] = P[src]` with flagged coordinates made `|·|` |
 //! | `Elongate { dst, src, h }` | `P[dst] = P[src] - clamp(P[src], -h, h)` |
 //! | `Prim { dst, p, prim }` | `V[dst] = prim(P[p])` |
+//! | `PrimAt { dst, p, offset, prim }` | `V[dst] = prim(P[p] + offset)` (a translated primitive) |
 //! | `Const { dst, v }` | `V[dst] = v` |
 //! | `Min { dst, a, b }` | `V[dst] = V[b] < V[a] ? V[b] : V[a]` |
 //! | `Max { dst, a, b }` | `V[dst] = V[b] > V[a] ? V[b] : V[a]` |
@@ -91,6 +92,7 @@ pub enum Instr {
     Mirror { dst: Reg, src: Reg, axes: BVec3 },
     Elongate { dst: Reg, src: Reg, h: Vec3 },
     Prim { dst: Reg, p: Reg, prim: Primitive },
+    PrimAt { dst: Reg, p: Reg, offset: Vec3, prim: Primitive },
     Const { dst: Reg, v: f32 },
     Min { dst: Reg, a: Reg, b: Reg },
     Max { dst: Reg, a: Reg, b: Reg },
