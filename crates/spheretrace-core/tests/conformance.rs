@@ -11,7 +11,7 @@ use std::sync::Arc;
 
 use common::*;
 use glam::Vec3;
-use spheretrace_core::program::{Backend, Evaluator, Program};
+use spheretrace_core::program::{Backend, Evaluator, Instr, Program, LANES};
 use spheretrace_core::{
     box_frame, capped_cone, capped_torus, capsule, cone, cuboid, cylinder, ellipsoid, hex_prism, infinite_cylinder,
     intersection, link, octahedron, plane, pyramid, round_box, round_cone, sphere, torus, tri_prism, union, Aabb, Grid,
@@ -35,6 +35,23 @@ fn evaluators() -> Vec<(String, EvalFn)> {
             }),
         ),
     ];
+    v.push((
+        "program chunks".into(),
+        Box::new(|s: &Shape, pts: &[Vec3]| {
+            let prog = Program::compile(s);
+            let mut e = Evaluator::new();
+            let mut out = Vec::with_capacity(pts.len());
+            for chunk in pts.chunks(LANES) {
+                let mut p = [[0.0; LANES]; 3];
+                for l in 0..LANES {
+                    let q = chunk[l.min(chunk.len() - 1)];
+                    (p[0][l], p[1][l], p[2][l]) = (q.x, q.y, q.z);
+                }
+                out.extend_from_slice(&e.eval_chunk(&prog, p)[..chunk.len()]);
+            }
+            out
+        }),
+    ));
     for backend in Backend::available() {
         v.push((
             format!("program batch {}", backend.name()),
@@ -195,6 +212,26 @@ fn transforms_fold_and_shared_subtrees_are_evaluated_once() {
     let prog = Program::compile(&s);
     let prims = prog.instructions().iter().filter(|i| matches!(i, spheretrace_core::program::Instr::Prim { .. }));
     assert_eq!(prims.count(), 2, "{:?}", prog.instructions());
+}
+
+/// Unions of translated primitives compile to one fused instruction per
+/// member (`PrimAt`, then `MinPrimAt`), and still conform, across batch
+/// blocks (more than 256 points).
+#[test]
+fn unions_of_translated_primitives_fuse_and_conform() {
+    let mut rng = Rng::new(77);
+    let members: Vec<Shape> = (0..40)
+        .map(|i| {
+            let c = rng.vec3(-2.0, 2.0);
+            let s = if i % 3 == 0 { cuboid(Vec3::new(0.2, 0.3, 0.1)) } else { sphere(0.1 + 0.01 * i as f32) };
+            s.translate(c.x, c.y, c.z)
+        })
+        .collect();
+    let s = union(members);
+    let prog = Program::compile(&s);
+    assert_eq!(prog.instructions().len(), 40, "{:?}", prog.instructions());
+    assert!(prog.instructions()[1..].iter().all(|i| matches!(i, Instr::MinPrimAt { .. })));
+    conforms("fused union", &s, &points(&mut rng, 700, 2.5));
 }
 
 #[test]

@@ -11,7 +11,41 @@ use crate::shape::{Node, Shape};
 pub(super) fn compile(shape: &Shape) -> ProgramData {
     let mut c = Compiler { instrs: Vec::new(), points: 1, values: 0, memo: HashMap::new(), maps: HashMap::new() };
     let out = c.value(shape, 0);
-    allocate(c.instrs, out)
+    allocate(fuse(c.instrs), out)
+}
+
+/// Fuses `PrimAt` into the `Min` that reads it when nothing else does (the
+/// members of a union of translated primitives): one instruction and one
+/// register fewer per member. Works on the SSA form, where every register
+/// is written once.
+fn fuse(instrs: Vec<Instr>) -> Vec<Instr> {
+    let mut reads: HashMap<Reg, usize> = HashMap::new();
+    let mut instrs = instrs;
+    for i in instrs.iter_mut() {
+        visit(i, &mut |role, r| {
+            if role == Role::ReadValue {
+                *reads.entry(*r).or_default() += 1;
+            }
+        });
+    }
+    let mut out: Vec<Instr> = Vec::with_capacity(instrs.len());
+    for i in instrs {
+        if let Instr::Min { dst, a, b } = i {
+            if let Some(Instr::PrimAt { dst: v, p, offset, prim }) = out.last() {
+                let v = *v;
+                // `Min` is `b < a ? b : a`: fuse only as its `b`, so that ties
+                // and NaNs resolve as before.
+                if b == v && a != v && reads.get(&v) == Some(&1) {
+                    let (p, offset, prim) = (*p, *offset, prim.clone());
+                    out.pop();
+                    out.push(Instr::MinPrimAt { dst, a, p, offset, prim });
+                    continue;
+                }
+            }
+        }
+        out.push(i);
+    }
+    out
 }
 
 struct Compiler {
@@ -211,6 +245,11 @@ fn visit(i: &mut Instr, f: &mut impl FnMut(Role, &mut Reg)) {
         }
         Instr::Scale { dst, a, .. } | Instr::Offset { dst, a, .. } | Instr::Shell { dst, a, .. } => {
             f(ReadValue, a);
+            f(WriteValue, dst);
+        }
+        Instr::MinPrimAt { dst, a, p, .. } => {
+            f(ReadValue, a);
+            f(ReadPoint, p);
             f(WriteValue, dst);
         }
         Instr::Displace { dst, a, p, .. } => {

@@ -138,6 +138,10 @@ impl Evaluator {
                 Instr::PrimAt { dst, p, offset, prim } => {
                     vals[*dst as usize] = prim.distance(pts[*p as usize] + *offset)
                 }
+                Instr::MinPrimAt { dst, a, p, offset, prim } => {
+                    let (a, b) = (vals[*a as usize], prim.distance(pts[*p as usize] + *offset));
+                    vals[*dst as usize] = if b < a { b } else { a };
+                }
                 Instr::Const { dst, v } => vals[*dst as usize] = *v,
                 Instr::Min { dst, a, b } => {
                     let (a, b) = (vals[*a as usize], vals[*b as usize]);

@@ -213,6 +213,28 @@ fn run_block<const S: usize>(instrs: &[Instr], points: &mut [LanePoint], values:
                     }),
                 }
             }
+            Instr::MinPrimAt { dst, a, p, offset, prim } => {
+                let o = *offset;
+                match prim {
+                    Primitive::Sphere(s) => chunks!(|c| {
+                        let [x, y, z] = &points[pi(*p, c)];
+                        let acc = &values[pi(*a, c)];
+                        let mut r = [0.0; LANES];
+                        for i in 0..LANES {
+                            let (x, y, z) = (x[i] + o.x, y[i] + o.y, z[i] + o.z);
+                            let b = (x * x + y * y + z * z).sqrt() - s.radius;
+                            r[i] = if b < acc[i] { b } else { acc[i] };
+                        }
+                        values[pi(*dst, c)] = r;
+                    }),
+                    _ => chunks!(|c| {
+                        let [x, y, z] = &points[pi(*p, c)];
+                        let q = [map1(x, |v| v + o.x), map1(y, |v| v + o.y), map1(z, |v| v + o.z)];
+                        let b = primitive(prim, &q);
+                        values[pi(*dst, c)] = map2(&values[pi(*a, c)], &b, |a, b| if b < a { b } else { a });
+                    }),
+                }
+            }
             Instr::Const { dst, v } => chunks!(|c| {
                 values[pi(*dst, c)] = [*v; LANES];
             }),

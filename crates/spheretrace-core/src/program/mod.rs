@@ -29,6 +29,7 @@
 //! | `Elongate { dst, src, h }` | `P[dst] = P[src] - clamp(P[src], -h, h)` |
 //! | `Prim { dst, p, prim }` | `V[dst] = prim(P[p])` |
 //! | `PrimAt { dst, p, offset, prim }` | `V[dst] = prim(P[p] + offset)` (a translated primitive) |
+//! | `MinPrimAt { dst, a, p, offset, prim }` | `V[dst] = min(V[a], prim(P[p] + offset))` (a union member, fused) |
 //! | `Const { dst, v }` | `V[dst] = v` |
 //! | `Min { dst, a, b }` | `V[dst] = V[b] < V[a] ? V[b] : V[a]` |
 //! | `Max { dst, a, b }` | `V[dst] = V[b] > V[a] ? V[b] : V[a]` |
@@ -93,6 +94,7 @@ pub enum Instr {
     Elongate { dst: Reg, src: Reg, h: Vec3 },
     Prim { dst: Reg, p: Reg, prim: Primitive },
     PrimAt { dst: Reg, p: Reg, offset: Vec3, prim: Primitive },
+    MinPrimAt { dst: Reg, a: Reg, p: Reg, offset: Vec3, prim: Primitive },
     Const { dst: Reg, v: f32 },
     Min { dst: Reg, a: Reg, b: Reg },
     Max { dst: Reg, a: Reg, b: Reg },
