@@ -365,7 +365,22 @@ impl<'a> Field<'a> {
     /// full field wherever that is below `pad`, so the ε test (and the
     /// penumbra test of soft shadows, with `pad = t1/k`) sees every surface
     /// it would have seen. Rays pay only for the objects along them.
+    ///
+    /// When more than a few dozen children qualify (a soft shadow's wide
+    /// penumbra pad), the field searches the whole hierarchy instead, which
+    /// is cheaper per step and just as safe.
     pub fn restrict_to_segment(&mut self, ray: &Ray, t0: f32, t1: f32, pad: f32) {
+        self.restrict(ray, t0, t1, pad, true);
+    }
+
+    /// [`Field::restrict_to_segment`] that always keeps the list, however
+    /// long: the march of primary and reflected rays, so that the packet
+    /// marcher, which keeps its lists, sees the same values.
+    pub fn restrict_to_segment_list(&mut self, ray: &Ray, t0: f32, t1: f32, pad: f32) {
+        self.restrict(ray, t0, t1, pad, false);
+    }
+
+    fn restrict(&mut self, ray: &Ray, t0: f32, t1: f32, pad: f32, fallback: bool) {
         if !self.culling {
             return;
         }
@@ -390,7 +405,7 @@ impl<'a> Field<'a> {
                 // nearest-first search of the whole hierarchy is cheaper per
                 // step than the list, and its value (the full field) is
                 // just as safe.
-                if self.active.len() > RESTRICT_MAX {
+                if fallback && self.active.len() > RESTRICT_MAX {
                     self.restricted = false;
                 }
                 self.active.sort_unstable();
@@ -632,7 +647,7 @@ pub fn march(field: &mut Field<'_>, ray: &Ray, params: &MarchParams) -> March {
         return March::MISS;
     };
     // Only the objects within the widest ε of the ray matter to it.
-    field.restrict_to_segment(ray, t_start, t_end, params.pad(t_end));
+    field.restrict_to_segment_list(ray, t_start, t_end, params.pad(t_end));
     if field.restricted_to_nothing() {
         field.unrestrict();
         return March::MISS;

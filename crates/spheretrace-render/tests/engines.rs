@@ -109,3 +109,72 @@ fn relaxed_marching_matches_hart_on_builtin_scenes() {
         }
     }
 }
+
+/// A small deterministic generator (SplitMix64), for the random scenes.
+struct Rng(u64);
+
+impl Rng {
+    fn next(&mut self) -> u64 {
+        self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+        let mut z = self.0;
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        z ^ (z >> 31)
+    }
+
+    fn f(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * (self.next() >> 40) as f32 / (1u64 << 24) as f32
+    }
+}
+
+/// Random unions (some large enough for the hierarchy, some with a ground
+/// plane), random perspective and orthographic cameras, 1 and 3×3 samples:
+/// the packet engine's per-tile pruning must never drop an object a ray
+/// needs, so its images equal the program engine's bit for bit.
+#[test]
+fn packet_engine_matches_on_random_scenes() {
+    use spheretrace_core::{cuboid, plane, sphere, torus, union};
+    use spheretrace_render::{Camera, Projection};
+    let mut rng = Rng(2026);
+    for case in 0..32 {
+        let n = [3, 12, 60, 200][case % 4];
+        let mut members: Vec<Shape> = (0..n)
+            .map(|i| {
+                let (x, y, z) = (rng.f(-2.0, 2.0), rng.f(-1.0, 1.5), rng.f(-2.0, 2.0));
+                let r = rng.f(0.05, 0.4);
+                let s = match i % 4 {
+                    0 => sphere(r),
+                    1 => cuboid(Vec3::new(r, 0.7 * r, 1.2 * r)).rotate_y(rng.f(0.0, 90.0)),
+                    2 => torus(r, 0.3 * r).rotate_x(rng.f(0.0, 90.0)),
+                    _ => sphere(r).smooth_union(&sphere(0.8 * r).translate(r, 0.0, 0.0), 0.1),
+                };
+                s.translate(x, y, z).color(rng.f(0.0, 1.0), 0.5, 0.5)
+            })
+            .collect();
+        if case % 3 == 0 {
+            members.push(plane(Vec3::Y, -1.2));
+        }
+        let mut scene = builtin("spheres").unwrap();
+        scene.shape = union(members);
+        let eye = Vec3::new(rng.f(-6.0, 6.0), rng.f(0.5, 4.0), rng.f(3.0, 7.0));
+        let projection = if case % 2 == 0 {
+            Projection::Perspective { fov_degrees: rng.f(20.0, 90.0) }
+        } else {
+            Projection::Orthographic { height: rng.f(2.0, 6.0) }
+        };
+        scene.camera = Camera { eye, target: Vec3::new(rng.f(-0.5, 0.5), 0.0, 0.0), up: Vec3::Y, projection };
+        let spp = if case % 4 == 1 { 3 } else { 1 };
+        let opts = RenderOptions { width: 53, height: 37, spp, threads: Some(2), ..RenderOptions::default() };
+        scene.settings.engine = Engine::Program;
+        let (a, sa) = render(&scene, &opts, &|_, _| {}).unwrap();
+        scene.settings.engine = Engine::Packet;
+        let (b, sb) = render(&scene, &opts, &|_, _| {}).unwrap();
+        let bits = |f: &Frame| {
+            let v3 = |v: &[Vec3]| v.iter().flat_map(|c| c.to_array().map(f32::to_bits)).collect::<Vec<_>>();
+            (v3(&f.color), f.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(), f.steps.clone())
+        };
+        assert!(bits(&a) == bits(&b), "case {case} ({n} objects): the packet engine's image differs");
+        assert_eq!(sa.primary_steps, sb.primary_steps, "case {case}");
+        assert!(b.depth.iter().any(|d| d.is_finite()), "case {case}: the view should see something");
+    }
+}
