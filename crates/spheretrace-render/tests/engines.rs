@@ -178,3 +178,20 @@ fn packet_engine_matches_on_random_scenes() {
         assert!(b.depth.iter().any(|d| d.is_finite()), "case {case}: the view should see something");
     }
 }
+
+/// Rays that meet no object's box cost no evaluation in any engine, and a
+/// tile that sees only part of a large union evaluates only the objects
+/// near its rays.
+#[test]
+fn missing_rays_cost_nothing() {
+    let mut scene = builtin("many").unwrap();
+    // Looking away from the spheres.
+    scene.camera.target = scene.camera.eye + (scene.camera.eye - scene.camera.target);
+    let opts = RenderOptions { width: 40, height: 30, threads: Some(1), ..RenderOptions::default() };
+    for engine in Engine::ALL {
+        scene.settings.engine = engine;
+        let (frame, stats) = render(&scene, &opts, &|_, _| {}).unwrap();
+        assert!(frame.depth.iter().all(|d| d.is_infinite()), "{}", engine.name());
+        assert_eq!((stats.primary_steps, stats.evaluations), (0, 0), "{}", engine.name());
+    }
+}
