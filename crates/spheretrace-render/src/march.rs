@@ -56,18 +56,28 @@ pub const GRAZING_FACTOR: f32 = 4.0;
 /// max(1, t)`.
 pub const REFINE_TOLERANCE: f32 = 1e-5;
 
-/// The over-relaxation factor ω of [`MarchMode::Relaxed`]. Keinert et
-/// al. suggest 1.2 to 1.6. A rejected relaxed step falls back to the plain
-/// step and plain steps follow until the field rises again (the ray has
-/// passed its closest approach to a surface), when relaxation resumes.
-/// Measured on the default scene at 480×270 (mean steps per primary ray,
-/// Hart 18.6): ω = 1.2 gave 15.7, 1.3 and 1.4 gave 14.9, 1.5 gave 15.0,
-/// 1.8 gave 15.8 and 2.0 gave 19.5 (rejections eat the gain); without
-/// resuming, 1.6 (the best then) gave 16.2. Auto-relaxation from the slope
-/// of the last steps (Bálint and Valasek 2018, `ω = 0.9·2/(1 + slope)`)
-/// gave 15.6 to 16.4. A failed relaxed step costs one evaluation, so scenes
-/// of mostly head-on rays (`spheres`) take more steps than plain tracing.
-pub const RELAXATION: f32 = 1.4;
+/// The over-relaxation factor ω of [`MarchMode::Relaxed`] (Keinert et al.
+/// suggest 1.2 to 1.6). A rejected relaxed step falls back to the plain
+/// step from the last safe point, and the excess `ω - 1` is multiplied by
+/// [`RELAXATION_BACKOFF`]; below 1.05 the march steps plainly until the
+/// field rises again (the ray has passed its closest approach to a
+/// surface), when ω starts again from here. Every relaxed step is checked
+/// on its own, so none of this affects safety.
+///
+/// Measured on the default scene (mean steps per primary ray, Hart 18.6 at
+/// 480×270 and 23.2 at 1920×1080): ω = 1.7 with back-off 0.5 gave 14.1 and
+/// 17.0 (27% fewer at 1080p); 1.6 with back-off 0.4–0.6 gave 14.2–14.3;
+/// 2.0 gave 15.5 (rejections eat the gain). Without back-off (plain after
+/// a rejection until the field rises), 1.3–1.4 was best at 14.9; staying
+/// plain for the rest of the ray (Keinert's rule), 1.6 gave 16.2; and
+/// auto-relaxation from the slope of the last steps (Bálint and Valasek
+/// 2018, `ω = 0.9·2/(1 + slope)`) gave 15.6–16.4. A failed relaxed step
+/// costs one evaluation, so scenes of mostly head-on rays (`spheres`) take
+/// more steps than plain tracing.
+pub const RELAXATION: f32 = 1.7;
+
+/// The factor applied to `ω - 1` after a rejected relaxed step.
+pub const RELAXATION_BACKOFF: f32 = 0.5;
 
 /// Most secant steps of the refinement.
 const MAX_SECANT_STEPS: u32 = 16;
@@ -843,10 +853,15 @@ impl Tracer {
         // Keinert et al.: the relaxed step was safe if the unbounding
         // spheres at the previous point and this one overlap (and this one
         // is outside); otherwise it may have jumped a surface, so go back
-        // to the plain step from the previous point and stay plain. No
-        // test is made at the rejected point.
+        // to the plain step from the previous point. No test is made at
+        // the rejected point.
         if check && self.omega > 1.0 && self.step > 0.0 && (d < 0.0 || d + self.prev.1 < self.step) {
-            self.omega = 1.0;
+            // Back off: halve the over-relaxation, and step plainly once it
+            // is small, until the field rises again.
+            self.omega = 1.0 + (self.omega - 1.0) * RELAXATION_BACKOFF;
+            if self.omega < 1.05 {
+                self.omega = 1.0;
+            }
             self.t = self.prev.0 + self.prev.1;
             self.steps += 1;
             self.phase = Phase::Rejected;
