@@ -195,3 +195,51 @@ fn missing_rays_cost_nothing() {
         assert_eq!((stats.primary_steps, stats.evaluations), (0, 0), "{}", engine.name());
     }
 }
+
+/// Materials: the marcher takes a surface's material from the child of the
+/// root union that decides the distance there (its own tag, else the tags
+/// above the union), evaluating only that child. Outside the union, where
+/// one child is strictly nearest, this equals the reference `Shape::sample`,
+/// for the reference and the compiled fields alike, through the hierarchy
+/// (many children) or the plain list (few).
+#[test]
+fn materials_agree_with_the_reference() {
+    use spheretrace_core::{sphere, union, Material};
+    use spheretrace_render::march::{Field, PreparedField};
+    let mut rng = Rng(7);
+    for n in [3usize, 40] {
+        let members: Vec<Shape> = (0..n)
+            .map(|i| {
+                let s = sphere(rng.f(0.1, 0.5)).translate(rng.f(-2.0, 2.0), rng.f(-2.0, 2.0), rng.f(-2.0, 2.0));
+                // Every third member untagged: it takes the tag above the union.
+                if i % 3 == 0 {
+                    s
+                } else {
+                    s.color(rng.f(0.0, 1.0), rng.f(0.0, 1.0), rng.f(0.0, 1.0))
+                }
+            })
+            .collect();
+        let shape = union(members.clone()).material(Material::from_color(Vec3::new(0.1, 0.9, 0.1)));
+        for compile in [false, true] {
+            let prepared = PreparedField::new(&shape, compile);
+            let mut field = Field::prepared(&prepared);
+            let mut checked = 0;
+            for _ in 0..500 {
+                let p = Vec3::new(rng.f(-2.5, 2.5), rng.f(-2.5, 2.5), rng.f(-2.5, 2.5));
+                // Materials are asked at surface points, never inside the
+                // union (where any value at most 0 is a safe bound, so the
+                // culled field may stop at the first member containing the
+                // point); skip those, and near-ties of the two nearest.
+                let mut d: Vec<f32> = members.iter().map(|m| m.distance(p)).collect();
+                d.sort_by(f32::total_cmp);
+                if d[0] <= 0.0 || d[1] - d[0] < 1e-4 {
+                    continue;
+                }
+                let want = shape.sample(p).material.unwrap_or_default();
+                assert_eq!(field.material(p), want, "{n} members, compiled {compile}, at {p}");
+                checked += 1;
+            }
+            assert!(checked > 250, "{checked}");
+        }
+    }
+}
