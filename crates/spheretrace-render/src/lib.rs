@@ -6,8 +6,9 @@
 //! loop.
 //!
 //! The pipeline reads as the module list: [`scene`] (what to render) →
-//! [`camera`] (primary rays) → [`march`] (sphere tracing) → [`shade`]
-//! (normals, lights, shadows) → [`render`] (tiles, samples, threads) →
+//! [`camera`] (primary rays) → [`march`] (sphere tracing; [`packet`] marches
+//! eight primary rays at a time with SIMD) → [`shade`]
+//! (normals, lights, shadows) → [`render`](mod@render) (tiles, samples, threads) →
 //! [`frame`] (the result) → [`output`] (PNG, NPY, EXR files). [`scenes`]
 //! holds the built-in scenes.
 //!

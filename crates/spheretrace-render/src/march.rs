@@ -12,7 +12,7 @@
 //! never crosses one. Decisions made here, each at its point in the code:
 //!
 //! * **Bounding box.** The march starts where the ray enters the shape's
-//!   [`Aabb`](spheretrace_core::Aabb) and gives up where it leaves it; rays
+//!   [`Aabb`] and gives up where it leaves it; rays
 //!   that miss the box cost no evaluation at all. Boxes may be infinite.
 //!   Within the box, a ray looks only at the objects of the top-level union
 //!   whose boxes it passes near ([`Field::restrict_to_segment`]).
@@ -1146,7 +1146,7 @@ impl Refiner {
 /// Secant steps `s = -f / f'` estimate the remaining distance to the
 /// surface, with `f'` from the last two samples. Each step is at least a
 /// sphere step `f` (which is safe and always progress) and at most
-/// [`MAX_SECANT_STRETCH`] of them, a cap that grows while the field falls
+/// `MAX_SECANT_STRETCH` (8) of them, a cap that grows while the field falls
 /// as linearly as predicted (grazing rays over flat surfaces). A step that lands inside (`f < 0`)
 /// brackets the surface, and false position (Illinois) narrows the bracket
 /// to the tolerance; the outside end is returned, so the point never lies

@@ -2,7 +2,7 @@
 //! compiled programs and per-tile pruning of the objects.
 //!
 //! For each 8×8 tile of the image, [`PacketTracer::tile_candidates`]
-//! collects from the [bounding-volume hierarchy](crate::bvh) the children
+//! collects from the bounding-volume hierarchy the children
 //! of the root union whose boxes (grown by the widest ε) can meet the
 //! tile's frustum: the four planes through the eye (or, orthographic, along
 //! the view direction) and the tile's pixel corners. Every ray through the
@@ -12,7 +12,7 @@
 //!
 //! 1. Each ray is clipped to the shape's box and, from the tile's
 //!    candidates, marks the children whose grown boxes its segment meets:
-//!    exactly the set [`Field::restrict_to_segment`](crate::march::Field)
+//!    exactly the set [`Field::restrict_to_segment`](crate::march::Field::restrict_to_segment)
 //!    would give the ray alone. Rays that meet none are misses.
 //! 2. Eight lanes march eight rays; a lane whose ray is done takes the next
 //!    ray of the tile at once, so a few slow grazing rays do not hold up

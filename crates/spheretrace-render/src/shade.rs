@@ -5,7 +5,7 @@
 //! written.
 //!
 //! The per-ray function is [`Shader::primary`]; the image loop that calls it
-//! lives in [`crate::render`].
+//! lives in [`crate::render`](mod@crate::render).
 //!
 //! # Shadows
 //!
