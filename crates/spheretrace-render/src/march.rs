@@ -41,7 +41,8 @@
 use std::borrow::Cow;
 
 use glam::{Vec3, Vec3A};
-use spheretrace_core::program::{Evaluator, Program};
+use spheretrace_core::program::{Evaluator, Instr, Program};
+use spheretrace_core::Primitive;
 use spheretrace_core::{Aabb, Material, Node, Sample, Shape};
 
 use crate::bvh::Bvh;
@@ -122,6 +123,35 @@ pub struct PreparedField {
 pub(crate) struct Programs {
     pub root: Option<Program>,
     pub children: Vec<Program>,
+    /// Per child: its program when that is a single primitive (translated
+    /// or not), evaluated directly by single points.
+    pub simple: Vec<Option<Simple>>,
+}
+
+/// A program of one instruction, `Prim` or `PrimAt` on the input point.
+#[derive(Clone, Debug)]
+pub(crate) enum Simple {
+    Prim(Primitive),
+    PrimAt(Primitive, Vec3),
+}
+
+impl Simple {
+    fn of(program: &Program) -> Option<Simple> {
+        match program.instructions() {
+            [Instr::Prim { p: 0, prim, .. }] => Some(Simple::Prim(prim.clone())),
+            [Instr::PrimAt { p: 0, prim, offset, .. }] => Some(Simple::PrimAt(prim.clone(), *offset)),
+            _ => None,
+        }
+    }
+
+    /// What `Evaluator::eval_point` computes for the program, bit for bit.
+    #[inline]
+    fn distance(&self, p: Vec3) -> f32 {
+        match self {
+            Simple::Prim(prim) => prim.distance(p),
+            Simple::PrimAt(prim, offset) => prim.distance(p + *offset),
+        }
+    }
 }
 
 /// A child of the root union, for culling.
@@ -175,7 +205,7 @@ impl PreparedField {
         let programs = compile.then(|| {
             let root = children.is_empty().then(|| Program::compile(shape));
             let children: Vec<Program> = children.iter().map(|c| Program::compile(&c.shape)).collect();
-            Programs { root, children }
+            Programs { root, simple: children.iter().map(Simple::of).collect(), children }
         });
         PreparedField {
             shape: shape.clone(),
@@ -209,7 +239,13 @@ impl PreparedField {
     fn child_distance(&self, evaluator: &mut Evaluator, i: usize, p: Vec3) -> f32 {
         let c = &self.children[i];
         let d = match &self.programs {
-            Some(progs) => evaluator.eval_point(&progs.children[i], p),
+            Some(progs) => match &progs.simple[i] {
+                Some(s) => {
+                    evaluator.count_point();
+                    s.distance(p)
+                }
+                None => evaluator.eval_point(&progs.children[i], p),
+            },
             None => c.shape.distance(p),
         };
         d * c.inv_lipschitz
@@ -397,11 +433,8 @@ impl<'a> Field<'a> {
         let data: &PreparedField = &self.data;
         self.active.clear();
         self.restricted = true;
-        let pad = Vec3A::splat(pad.max(0.0));
-        let meets = |min: Vec3A, max: Vec3A| {
-            let b = Aabb::new((min - pad).into(), (max + pad).into());
-            matches!(b.ray_interval(ray.origin, ray.dir), Some((b0, b1)) if b0 <= t1 && b1 >= t0)
-        };
+        let inv = [1.0 / ray.dir.x, 1.0 / ray.dir.y, 1.0 / ray.dir.z];
+        let meets = |min: Vec3A, max: Vec3A| segment_meets_box(min, max, pad, ray, &inv, t0, t1);
         match &data.bvh {
             Some(bvh) => {
                 for &i in &bvh.unbounded {
@@ -550,6 +583,33 @@ impl<'a> Field<'a> {
     pub(crate) fn count(&mut self, n: u64) {
         self.evaluations += n;
     }
+}
+
+/// Whether the box `[min, max]` grown by `pad` meets `ray(t0..=t1)`: the
+/// slab test of [`Aabb::ray_interval`], the same operations in the same
+/// order, with the ray's reciprocal direction `inv` computed once.
+#[inline(always)]
+pub(crate) fn segment_meets_box(min: Vec3A, max: Vec3A, pad: f32, ray: &Ray, inv: &[f32; 3], t0: f32, t1: f32) -> bool {
+    let pad = pad.max(0.0);
+    let (lo, hi) = (min - Vec3A::splat(pad), max + Vec3A::splat(pad));
+    if lo.cmpgt(hi).any() {
+        return false;
+    }
+    let (o, d) = (ray.origin, ray.dir);
+    let (mut near, mut far) = (f32::NEG_INFINITY, f32::INFINITY);
+    for i in 0..3 {
+        if d[i] == 0.0 {
+            if o[i] < lo[i] || o[i] > hi[i] {
+                return false;
+            }
+            continue;
+        }
+        let a = (lo[i] - o[i]) * inv[i];
+        let b = (hi[i] - o[i]) * inv[i];
+        near = near.max(a.min(b));
+        far = far.min(a.max(b));
+    }
+    near <= far && near <= t1 && far >= t0
 }
 
 /// What to do when the ray starts inside a solid.

@@ -40,7 +40,7 @@ use glam::Vec3A;
 use spheretrace_core::program::{Backend, Evaluator, LANES};
 
 use crate::camera::{Ray, RayGenerator};
-use crate::march::{March, MarchParams, Next, PreparedField, Tracer};
+use crate::march::{segment_meets_box, March, MarchParams, Next, PreparedField, Tracer};
 
 /// A candidate of the current packet: a child and the lanes it matters to.
 #[derive(Clone, Copy, Debug)]
@@ -207,7 +207,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
             let m = &mut pt.masks[r * words..(r + 1) * words];
             for (k, &c) in pt.tile.iter().enumerate() {
                 let child = &data.children[c as usize];
-                if meets(child.min, child.max, pad, ray, &inv, t_start, t_end) {
+                if segment_meets_box(child.min, child.max, pad, ray, &inv, t_start, t_end) {
                     m[k / 64] |= 1 << (k % 64);
                 }
             }
@@ -383,34 +383,6 @@ fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3], live: u8) -> (Lanes, [
         }
     }
     (best, winner)
-}
-
-/// Whether the box `[min, max]` grown by `pad` meets `ray(t0..=t1)`: the
-/// test of `Field::restrict_to_segment` (`Aabb::ray_interval`, the same
-/// operations in the same order), with the ray's reciprocal direction
-/// `inv` computed once.
-#[inline(always)]
-fn meets(min: Vec3A, max: Vec3A, pad: f32, ray: &Ray, inv: &[f32; 3], t0: f32, t1: f32) -> bool {
-    let pad = pad.max(0.0);
-    let (lo, hi) = (min - Vec3A::splat(pad), max + Vec3A::splat(pad));
-    if lo.cmpgt(hi).any() {
-        return false;
-    }
-    let (o, d) = (ray.origin, ray.dir);
-    let (mut near, mut far) = (f32::NEG_INFINITY, f32::INFINITY);
-    for i in 0..3 {
-        if d[i] == 0.0 {
-            if o[i] < lo[i] || o[i] > hi[i] {
-                return false;
-            }
-            continue;
-        }
-        let a = (lo[i] - o[i]) * inv[i];
-        let b = (hi[i] - o[i]) * inv[i];
-        near = near.max(a.min(b));
-        far = far.min(a.max(b));
-    }
-    near <= far && near <= t1 && far >= t0
 }
 
 /// `D_c/L_c` of child `c` at the eight points.
