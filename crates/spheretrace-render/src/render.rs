@@ -356,7 +356,7 @@ impl Job<'_> {
             for i in tile.x0..tile.x0 + tile.w {
                 let sample = if spp == 1 {
                     let ray = self.camera.pixel_ray(i, j);
-                    let s = if self.geometry { shader.probe(&ray) } else { shader.primary(&ray) };
+                    let s = if self.geometry { shader.geometry(&ray) } else { shader.primary(&ray) };
                     stats.primary_rays += 1;
                     stats.primary_steps += s.steps as u64;
                     s

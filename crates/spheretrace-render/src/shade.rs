@@ -380,36 +380,23 @@ impl<'a> Shader<'a> {
 
     /// Traces and shades a primary ray, with its AOVs.
     pub fn primary(&mut self, ray: &Ray) -> PixelSample {
-        self.trace(ray, true)
+        self.trace(ray, true, false)
     }
 
     /// Traces a primary ray for its AOVs only (no lighting; colour zero).
     pub fn probe(&mut self, ray: &Ray) -> PixelSample {
-        self.trace(ray, false)
+        self.trace(ray, false, false)
     }
 
-    fn trace(&mut self, ray: &Ray, shade: bool) -> PixelSample {
-        let (m, surface) = self.intersect(ray, self.footprint);
-        let Some(s) = surface else {
-            let color = if shade { background(&self.settings.background, ray.dir) } else { Vec3::ZERO };
-            return PixelSample {
-                color,
-                depth: f32::INFINITY,
-                normal: Vec3::ZERO,
-                steps: m.steps,
-                position: Vec3::INFINITY,
-                albedo: Vec3::ZERO,
-            };
-        };
-        let color = if shade { self.shade(ray, &s, self.footprint, self.settings.max_bounces) } else { Vec3::ZERO };
-        PixelSample {
-            color,
-            depth: s.t,
-            normal: s.normal,
-            steps: m.steps,
-            position: s.position,
-            albedo: s.material.color,
-        }
+    /// Traces a primary ray for depth and normals only: no lighting and no
+    /// material (colour and albedo zero), as `render_geometry` wants.
+    pub fn geometry(&mut self, ray: &Ray) -> PixelSample {
+        self.trace(ray, false, true)
+    }
+
+    fn trace(&mut self, ray: &Ray, shade: bool, geometry: bool) -> PixelSample {
+        let m = march(&mut self.field, ray, &self.params(self.footprint, 0.0));
+        self.finish(ray, &m, shade, geometry)
     }
 
     /// Marches `ray` and, on a hit, gathers the surface point, normal and

@@ -6,7 +6,9 @@
 use spheretrace_core::glam::Vec3;
 use spheretrace_core::Shape;
 use spheretrace_render::march::REFINE_TOLERANCE;
-use spheretrace_render::{builtin, builtin_names, render, Engine, Frame, MarchMode, RenderOptions, Scene};
+use spheretrace_render::{
+    builtin, builtin_names, render, render_geometry, Engine, Frame, MarchMode, RenderOptions, Scene,
+};
 
 fn go(scene: &Scene, engine: Engine) -> Frame {
     go_with(scene, engine, MarchMode::Hart)
@@ -62,6 +64,18 @@ fn compiled_engines_match_the_reference_on_builtin_scenes() {
     }
 }
 
+/// Every AOV of a frame, as bits.
+fn frame_bits(f: &Frame) -> Vec<u32> {
+    let v3 = |v: &[Vec3]| v.iter().flat_map(|c| c.to_array().map(f32::to_bits)).collect::<Vec<_>>();
+    let mut bits = v3(&f.color);
+    bits.extend(f.depth.iter().map(|d| d.to_bits()));
+    bits.extend(v3(&f.normal));
+    bits.extend(v3(&f.position));
+    bits.extend(v3(&f.material));
+    bits.extend(&f.steps);
+    bits
+}
+
 /// The packet marcher drives the same state machine with the same values
 /// as the single-ray marcher over the same programs, and hands the hits to
 /// the same shading code: the images are identical, bit for bit, with and
@@ -76,12 +90,14 @@ fn packet_engine_gives_the_program_engines_image_exactly() {
             let (a, sa) = render(&scene, &opts, &|_, _| {}).unwrap();
             scene.settings.engine = Engine::Packet;
             let (b, sb) = render(&scene, &opts, &|_, _| {}).unwrap();
-            let bits = |f: &Frame| {
-                let v3 = |v: &[Vec3]| v.iter().flat_map(|c| c.to_array().map(f32::to_bits)).collect::<Vec<_>>();
-                (v3(&f.color), f.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(), v3(&f.normal), f.steps.clone())
-            };
-            assert!(bits(&a) == bits(&b), "{name}, spp {spp}: the packet engine's image differs");
+            assert!(frame_bits(&a) == frame_bits(&b), "{name}, spp {spp}: the packet engine's image differs");
             assert_eq!((sa.primary_rays, sa.primary_steps), (sb.primary_rays, sb.primary_steps), "{name}");
+            // Depth and normals only, likewise.
+            let (ga, _) = render_geometry(&scene, &opts, &|_, _| {}).unwrap();
+            scene.settings.engine = Engine::Program;
+            let (gb, _) = render_geometry(&scene, &opts, &|_, _| {}).unwrap();
+            assert!(frame_bits(&ga) == frame_bits(&gb), "{name}: geometry renders differ");
+            assert!(ga.color.iter().chain(&ga.material).all(|c| *c == Vec3::ZERO), "{name}: geometry is unshaded");
         }
     }
 }
@@ -169,11 +185,7 @@ fn packet_engine_matches_on_random_scenes() {
         let (a, sa) = render(&scene, &opts, &|_, _| {}).unwrap();
         scene.settings.engine = Engine::Packet;
         let (b, sb) = render(&scene, &opts, &|_, _| {}).unwrap();
-        let bits = |f: &Frame| {
-            let v3 = |v: &[Vec3]| v.iter().flat_map(|c| c.to_array().map(f32::to_bits)).collect::<Vec<_>>();
-            (v3(&f.color), f.depth.iter().map(|d| d.to_bits()).collect::<Vec<_>>(), f.steps.clone())
-        };
-        assert!(bits(&a) == bits(&b), "case {case} ({n} objects): the packet engine's image differs");
+        assert!(frame_bits(&a) == frame_bits(&b), "case {case} ({n} objects): the packet engine's image differs");
         assert_eq!(sa.primary_steps, sb.primary_steps, "case {case}");
         assert!(b.depth.iter().any(|d| d.is_finite()), "case {case}: the view should see something");
     }
