@@ -395,7 +395,8 @@ impl<'a> Shader<'a> {
     }
 
     fn trace(&mut self, ray: &Ray, shade: bool, geometry: bool) -> PixelSample {
-        let m = march(&mut self.field, ray, &self.params(self.footprint, 0.0));
+        let params = self.params(self.footprint, 0.0);
+        let m = march(&mut self.field, ray, &params);
         self.finish(ray, &m, shade, geometry)
     }
 
