@@ -41,9 +41,8 @@
 use std::borrow::Cow;
 
 use glam::{Vec3, Vec3A};
-use spheretrace_core::program::{Evaluator, Instr, Program};
-use spheretrace_core::Primitive;
-use spheretrace_core::{Aabb, Material, Node, Sample, Shape};
+use spheretrace_core::program::{Evaluator, Program};
+use spheretrace_core::{Aabb, Material, Node, Shape};
 
 use crate::bvh::Bvh;
 use crate::camera::{Footprint, Ray};
@@ -123,35 +122,6 @@ pub struct PreparedField {
 pub(crate) struct Programs {
     pub root: Option<Program>,
     pub children: Vec<Program>,
-    /// Per child: its program when that is a single primitive (translated
-    /// or not), evaluated directly by single points.
-    pub simple: Vec<Option<Simple>>,
-}
-
-/// A program of one instruction, `Prim` or `PrimAt` on the input point.
-#[derive(Clone, Debug)]
-pub(crate) enum Simple {
-    Prim(Primitive),
-    PrimAt(Primitive, Vec3),
-}
-
-impl Simple {
-    fn of(program: &Program) -> Option<Simple> {
-        match program.instructions() {
-            [Instr::Prim { p: 0, prim, .. }] => Some(Simple::Prim(prim.clone())),
-            [Instr::PrimAt { p: 0, prim, offset, .. }] => Some(Simple::PrimAt(prim.clone(), *offset)),
-            _ => None,
-        }
-    }
-
-    /// What `Evaluator::eval_point` computes for the program, bit for bit.
-    #[inline]
-    fn distance(&self, p: Vec3) -> f32 {
-        match self {
-            Simple::Prim(prim) => prim.distance(p),
-            Simple::PrimAt(prim, offset) => prim.distance(p + *offset),
-        }
-    }
 }
 
 /// A child of the root union, for culling.
@@ -205,7 +175,7 @@ impl PreparedField {
         let programs = compile.then(|| {
             let root = children.is_empty().then(|| Program::compile(shape));
             let children: Vec<Program> = children.iter().map(|c| Program::compile(&c.shape)).collect();
-            Programs { root, simple: children.iter().map(Simple::of).collect(), children }
+            Programs { root, children }
         });
         PreparedField {
             shape: shape.clone(),
@@ -239,13 +209,7 @@ impl PreparedField {
     fn child_distance(&self, evaluator: &mut Evaluator, i: usize, p: Vec3) -> f32 {
         let c = &self.children[i];
         let d = match &self.programs {
-            Some(progs) => match &progs.simple[i] {
-                Some(s) => {
-                    evaluator.count_point();
-                    s.distance(p)
-                }
-                None => evaluator.eval_point(&progs.children[i], p),
-            },
+            Some(progs) => evaluator.eval_point(&progs.children[i], p),
             None => c.shape.distance(p),
         };
         d * c.inv_lipschitz
@@ -347,11 +311,6 @@ impl<'a> Field<'a> {
     /// The shape's bounding box.
     pub fn bounds(&self) -> Aabb {
         self.data.bounds
-    }
-
-    /// The prepared data.
-    pub fn data(&self) -> &PreparedField {
-        &self.data
     }
 
     /// `D(p) / L`: never larger than the distance from `p` to the surface
@@ -472,13 +431,6 @@ impl<'a> Field<'a> {
     /// Lifts [`Field::restrict_to_segment`].
     pub fn unrestrict(&mut self) {
         self.restricted = false;
-    }
-
-    /// The raw field value and material at `p` (one evaluation of the
-    /// whole tree by the reference evaluator).
-    pub fn sample(&mut self, p: Vec3) -> Sample {
-        self.evaluations += 1;
-        self.data.shape.sample(p)
     }
 
     /// The material at `p`: that of the child of the root union that
@@ -807,11 +759,6 @@ impl Tracer {
         (tracer, Next::Eval(t_start))
     }
 
-    /// Sphere-tracing steps so far.
-    pub fn steps(&self) -> u32 {
-        self.steps
-    }
-
     fn done(&self, outcome: Outcome, t: f32) -> Next {
         Next::Done(March { outcome, t, steps: self.steps, started_inside: self.started_inside, winner: u32::MAX })
     }
@@ -865,7 +812,7 @@ impl Tracer {
                         // No closer than ε: march on from where we were.
                         (self.t, self.d) = c.resume;
                         self.phase = Phase::Outside;
-                        self.advance(params)
+                        self.advance(params.epsilon_at(self.t), params)
                     }
                 }
             }
@@ -953,14 +900,14 @@ impl Tracer {
                 }
             }
         }
-        self.advance(params)
+        self.advance(eps, params)
     }
 
     /// The step from `(self.t, self.d)`, an outside sample above ε.
     #[inline(always)]
-    fn advance(&mut self, params: &MarchParams) -> Next {
+    /// `eps` is ε at `self.t`.
+    fn advance(&mut self, eps: f32, params: &MarchParams) -> Next {
         let (t, d) = (self.t, self.d);
-        let eps = params.epsilon_at(t);
         if self.steps >= params.max_steps {
             // Out of steps: a grazing ray. Near the surface it is on the
             // silhouette at pixel scale, so keep it (refinement finds the

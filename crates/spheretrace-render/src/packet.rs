@@ -65,6 +65,10 @@ pub struct PacketTracer<'a> {
     segments: Vec<(f32, f32, f32, f32)>,
     queue: Vec<u32>,
     slots: Vec<u32>,
+    /// Scratch: the candidates some ray of the tile needs, and the rays
+    /// that hit.
+    needed: Vec<u64>,
+    hits: Vec<u32>,
     evaluations: u64,
 }
 
@@ -84,6 +88,8 @@ impl<'a> PacketTracer<'a> {
             segments: Vec::new(),
             queue: Vec::new(),
             slots: Vec::new(),
+            needed: Vec::new(),
+            hits: Vec::new(),
             evaluations: 0,
         }
     }
@@ -91,11 +97,6 @@ impl<'a> PacketTracer<'a> {
     /// Field evaluations (points, one per live lane) so far.
     pub fn evaluations(&self) -> u64 {
         self.evaluations
-    }
-
-    /// Candidates of the tile so far (for tests and statistics).
-    pub fn tile_len(&self) -> usize {
-        self.tile.len()
     }
 
     /// Collects the children that rays through the pixel rectangle
@@ -194,7 +195,9 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     pt.masks.resize(rays.len() * words, 0);
     pt.queue.clear();
     pt.segments.clear();
-    let mut needed = vec![0u64; words];
+    let mut needed = std::mem::take(&mut pt.needed);
+    needed.clear();
+    needed.resize(words, 0);
     for (r, ray) in rays.iter().enumerate() {
         let Some((box_in, t_start, t_end)) = params.segment(&data.bounds, ray) else {
             pt.segments.push((0.0, 0.0, 0.0, 0.0));
@@ -233,6 +236,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
             }
         }
     }
+    pt.needed = needed;
 
     // Eight lanes, each marching one ray of the queue; a lane whose ray is
     // done takes the next one.
@@ -243,7 +247,8 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
         ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
     let mut next_in_queue = 0;
     let mut live = 0u8;
-    let mut hits: Vec<u32> = Vec::new();
+    let mut hits = std::mem::take(&mut pt.hits);
+    hits.clear();
     loop {
         // Refill the free lanes.
         let mut changed = false;
@@ -320,6 +325,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
             out[r as usize].winner = w[l];
         }
     }
+    pt.hits = hits;
 }
 
 /// Sets each packet candidate's lane mask from the candidate bits of the

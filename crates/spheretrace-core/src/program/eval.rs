@@ -106,12 +106,6 @@ impl Evaluator {
         self.evaluations
     }
 
-    /// Counts one point evaluated elsewhere on this evaluator's behalf (a
-    /// caller evaluating a one-primitive program directly).
-    pub fn count_point(&mut self) {
-        self.evaluations += 1;
-    }
-
     /// The program's distance at `p`.
     pub fn eval_point(&mut self, program: &Program, p: Vec3) -> f32 {
         self.evaluations += 1;
