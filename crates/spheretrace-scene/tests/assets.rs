@@ -7,6 +7,7 @@ use std::sync::{Arc, Mutex};
 
 use glam::Vec3;
 use spheretrace_core::{sphere, Aabb, Grid, Node, Shape};
+use spheretrace_field::mesh::icosphere;
 use spheretrace_field::{bake, no_progress, save_grid, BakeOptions};
 use spheretrace_scene::{check, load_file_detailed, load_str, ErrorKind, GridLimits, LoadOptions, Loaded, SceneError};
 
@@ -249,67 +250,6 @@ fn the_grid_size_limit_applies() {
 }
 
 // --- meshes -------------------------------------------------------------------
-
-/// A unit icosphere: the icosahedron subdivided `n` times, projected onto
-/// the sphere, counter-clockwise seen from outside.
-fn icosphere(n: usize) -> (Vec<Vec3>, Vec<[usize; 3]>) {
-    let t = (1.0 + 5f32.sqrt()) / 2.0;
-    let mut v: Vec<Vec3> = [
-        [-1.0, t, 0.0],
-        [1.0, t, 0.0],
-        [-1.0, -t, 0.0],
-        [1.0, -t, 0.0],
-        [0.0, -1.0, t],
-        [0.0, 1.0, t],
-        [0.0, -1.0, -t],
-        [0.0, 1.0, -t],
-        [t, 0.0, -1.0],
-        [t, 0.0, 1.0],
-        [-t, 0.0, -1.0],
-        [-t, 0.0, 1.0],
-    ]
-    .iter()
-    .map(|a| Vec3::from_array(*a).normalize())
-    .collect();
-    let mut f: Vec<[usize; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..n {
-        let mut mid = std::collections::HashMap::new();
-        let mut m = |a: usize, b: usize, v: &mut Vec<Vec3>| {
-            *mid.entry((a.min(b), a.max(b))).or_insert_with(|| {
-                v.push(((v[a] + v[b]) / 2.0).normalize());
-                v.len() - 1
-            })
-        };
-        let mut g = Vec::new();
-        for [a, b, c] in f {
-            let (ab, bc, ca) = (m(a, b, &mut v), m(b, c, &mut v), m(c, a, &mut v));
-            g.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        f = g;
-    }
-    (v, f)
-}
 
 /// The cube [-1, 1]³ as 12 triangles.
 fn cube() -> (Vec<Vec3>, Vec<[usize; 3]>) {

@@ -2,70 +2,11 @@
 //! tracer (depth only), so the measurements need nothing but this crate.
 #![allow(dead_code)]
 
-use std::collections::HashMap;
-
 use glam::Vec3;
 use rayon::prelude::*;
 
-/// An icosphere of radius 1 (the icosahedron subdivided `levels` times).
-pub fn icosphere(levels: u32) -> (Vec<Vec3>, Vec<[usize; 3]>) {
-    let t = (1.0 + 5f32.sqrt()) / 2.0;
-    let mut v: Vec<Vec3> = [
-        (-1.0, t, 0.0),
-        (1.0, t, 0.0),
-        (-1.0, -t, 0.0),
-        (1.0, -t, 0.0),
-        (0.0, -1.0, t),
-        (0.0, 1.0, t),
-        (0.0, -1.0, -t),
-        (0.0, 1.0, -t),
-        (t, 0.0, -1.0),
-        (t, 0.0, 1.0),
-        (-t, 0.0, -1.0),
-        (-t, 0.0, 1.0),
-    ]
-    .iter()
-    .map(|&(x, y, z)| Vec3::new(x, y, z).normalize())
-    .collect();
-    let mut f: Vec<[usize; 3]> = vec![
-        [0, 11, 5],
-        [0, 5, 1],
-        [0, 1, 7],
-        [0, 7, 10],
-        [0, 10, 11],
-        [1, 5, 9],
-        [5, 11, 4],
-        [11, 10, 2],
-        [10, 7, 6],
-        [7, 1, 8],
-        [3, 9, 4],
-        [3, 4, 2],
-        [3, 2, 6],
-        [3, 6, 8],
-        [3, 8, 9],
-        [4, 9, 5],
-        [2, 4, 11],
-        [6, 2, 10],
-        [8, 6, 7],
-        [9, 8, 1],
-    ];
-    for _ in 0..levels {
-        let mut mid: HashMap<(usize, usize), usize> = HashMap::new();
-        let mut g = Vec::with_capacity(f.len() * 4);
-        for [a, b, c] in f {
-            let mut m = |x: usize, y: usize| {
-                *mid.entry((x.min(y), x.max(y))).or_insert_with(|| {
-                    v.push(((v[x] + v[y]) * 0.5).normalize());
-                    v.len() - 1
-                })
-            };
-            let (ab, bc, ca) = (m(a, b), m(b, c), m(c, a));
-            g.extend([[a, ab, ca], [b, bc, ab], [c, ca, bc], [ab, bc, ca]]);
-        }
-        f = g;
-    }
-    (v, f)
-}
+#[allow(unused_imports)] // not every example uses it
+pub use spheretrace_field::mesh::icosphere;
 
 /// A torus around y with radii `big`, `small`, `nu × nv` quads.
 pub fn torus(big: f32, small: f32, nu: usize, nv: usize) -> (Vec<Vec3>, Vec<[usize; 3]>) {
