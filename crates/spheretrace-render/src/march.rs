@@ -740,7 +740,68 @@ enum Phase {
     Refine(Refiner),
 }
 
+/// The state of a [`Tracer`] that takes plain (Hart) steps outside solids,
+/// for a SIMD driver to take the common steps itself ([`Tracer::plain`]).
+///
+/// Fed the value `d` at `t`, such a tracer steps to `t + d` and shifts
+/// `(t, d)` into `prev` and `prev` into `pp`, unless one of the rare cases
+/// applies: `d < ε(t)` (a hit, to refine), the field rose after a dip that
+/// may have come within ε (`d > prev.1` and the Lipschitz bound of
+/// [`Closest`] below `ε(t)`), the step limit, or the step leaving the
+/// segment. [`is_plain_step`] is that rule, written so that it vectorises; a
+/// driver hands the rare cases back to [`Tracer::feed`] after
+/// [`Tracer::set_plain`].
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct Plain {
+    pub t: f32,
+    pub prev: (f32, f32),
+    pub pp: (f32, f32),
+    pub steps: u32,
+    pub t_end: f32,
+}
+
+/// Whether the value `d` at `s.t` makes a plain step of [`Plain`] (to
+/// `s.t + d`); `eps` is `ε(s.t)`. The same comparisons, with the same
+/// arithmetic, as [`Tracer::outside`] and [`Tracer::advance`] for
+/// [`MarchMode::Hart`], so a driver that takes the plain steps itself takes
+/// the steps of the scalar tracer bit for bit.
+#[inline(always)]
+pub(crate) fn is_plain_step(s: &Plain, d: f32, eps: f32, max_steps: u32) -> bool {
+    let (t, b) = (s.t, s.prev);
+    let a = if s.pp.0.is_finite() { s.pp } else { b };
+    let left = if b.0 > a.0 { 0.5 * (a.1 + b.1 - (b.0 - a.0)) } else { b.1 };
+    let right = 0.5 * (b.1 + d - (t - b.0));
+    let closest = (d > b.1) & (left.min(right) < eps);
+    !(d < eps) & !closest & (s.steps < max_steps) & !(t + d > s.t_end)
+}
+
 impl Tracer {
+    /// The state to take plain steps from, when the value fed next will be
+    /// taken as a plain step outside solids ([`Plain`]): marching outside
+    /// with [`MarchMode::Hart`].
+    #[inline]
+    pub(crate) fn plain(&self, params: &MarchParams) -> Option<Plain> {
+        (matches!(self.phase, Phase::Outside) && self.omega == 1.0 && params.mode == MarchMode::Hart).then_some(Plain {
+            t: self.t,
+            prev: self.prev,
+            pp: self.pp,
+            steps: self.steps,
+            t_end: self.t_end,
+        })
+    }
+
+    /// Takes back the state of [`Tracer::plain`] after plain steps taken by
+    /// the driver, before feeding the value at `s.t`.
+    #[inline]
+    pub(crate) fn set_plain(&mut self, s: &Plain) {
+        self.t = s.t;
+        self.prev = s.prev;
+        self.pp = s.pp;
+        self.steps = s.steps;
+        // The last plain step was `prev.1` long (read only when relaxed).
+        self.step = s.prev.1;
+    }
+
     /// A march of `[t_start, t_end]` (see [`MarchParams::segment`]).
     pub fn start(box_in: f32, t_start: f32, t_end: f32) -> (Tracer, Next) {
         let tracer = Tracer {

@@ -40,13 +40,16 @@ use glam::Vec3A;
 use spheretrace_core::program::{Backend, Evaluator, LANES};
 
 use crate::camera::{Ray, RayGenerator};
-use crate::march::{segment_meets_box, March, MarchParams, Next, PreparedField, Tracer};
+use crate::march::{is_plain_step, segment_meets_box, March, MarchParams, Next, Plain, PreparedField, Tracer};
+use crate::scene::Epsilon;
 
-/// A candidate of the current packet: a child and the lanes it matters to.
+/// A candidate of the current packet: a child and the lanes it matters to
+/// (`u32::MAX` in the lanes whose live ray needs it, 0 elsewhere: masks
+/// the SIMD code can use as they are).
 #[derive(Clone, Copy, Debug)]
 struct Candidate {
     child: u32,
-    lanes: u8,
+    lanes: [u32; LANES],
 }
 
 /// Per-thread packet marcher over shared [`PreparedField`] data, which
@@ -231,7 +234,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     if culling {
         for (k, &c) in pt.tile.iter().enumerate() {
             if needed[k / 64] & (1 << (k % 64)) != 0 {
-                pt.packet.push(Candidate { child: c, lanes: 0 });
+                pt.packet.push(Candidate { child: c, lanes: [0; LANES] });
                 pt.slots.push(k as u32);
             }
         }
@@ -239,10 +242,14 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     pt.needed = needed;
 
     // Eight lanes, each marching one ray of the queue; a lane whose ray is
-    // done takes the next one.
+    // done takes the next one. Each lane's `Tracer` decides its steps, but
+    // the plain steps outside solids (nearly all of them), lanes in `plain`
+    // take here in SIMD from the `Plain` state in `st`; the other cases go
+    // back to the tracer (see `Plain`).
     let mut lane_ray = [NONE; LANES];
     let mut tracers = [Tracer::start(0.0, 0.0, 0.0).0; LANES];
-    let mut want: Lanes = [0.0; LANES];
+    let mut st = PlainLanes::default();
+    let mut plain = 0u8;
     let (mut ox, mut oy, mut oz, mut dx, mut dy, mut dz) =
         ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
     let mut next_in_queue = 0;
@@ -262,7 +269,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
             let (box_in, t_start, t_end, _) = pt.segments[r as usize];
             let (tr, next) = Tracer::start(box_in, t_start, t_end);
             tracers[l] = tr;
-            want[l] = match next {
+            st.t[l] = match next {
                 Next::Eval(t) => t,
                 Next::Done(_) => unreachable!("a march starts with an evaluation"),
             };
@@ -280,18 +287,30 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
         }
         let mut p = [[0.0; LANES]; 3];
         for l in 0..LANES {
-            p[0][l] = ox[l] + dx[l] * want[l];
-            p[1][l] = oy[l] + dy[l] * want[l];
-            p[2][l] = oz[l] + dz[l] * want[l];
+            p[0][l] = ox[l] + dx[l] * st.t[l];
+            p[1][l] = oy[l] + dy[l] * st.t[l];
+            p[2][l] = oz[l] + dz[l] * st.t[l];
         }
         pt.evaluations += live.count_ones() as u64;
-        let (best, _) = eval_packet(pt, &p, live);
-        for l in 0..LANES {
-            if live & (1 << l) == 0 {
-                continue;
+        let (best, _) = eval_packet(pt, &p);
+        let stepped = if plain & live != 0 { st.step(plain & live, &best, params) } else { 0 };
+        // The rest, one lane at a time.
+        let mut rest = live & !stepped;
+        while rest != 0 {
+            let l = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            if plain & (1 << l) != 0 {
+                tracers[l].set_plain(&st.get(l));
+                plain &= !(1 << l);
             }
             match tracers[l].feed(best[l], params) {
-                Next::Eval(t) => want[l] = t,
+                Next::Eval(t) => {
+                    st.t[l] = t;
+                    if let Some(s) = tracers[l].plain(params) {
+                        st.set(l, &s);
+                        plain |= 1 << l;
+                    }
+                }
                 Next::Done(m) => {
                     let r = lane_ray[l];
                     out[r as usize] = m;
@@ -300,6 +319,9 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
                     }
                     live &= !(1 << l);
                     lane_ray[l] = NONE;
+                    for c in pt.packet.iter_mut() {
+                        c.lanes[l] = 0;
+                    }
                 }
             }
         }
@@ -320,7 +342,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
         }
         set_lanes(pt, &lanes, live, words);
         pt.evaluations += live.count_ones() as u64;
-        let (_, w) = eval_packet(pt, &p, live);
+        let (_, w) = eval_packet(pt, &p);
         for (l, &r) in chunk.iter().enumerate() {
             out[r as usize].winner = w[l];
         }
@@ -328,27 +350,86 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     pt.hits = hits;
 }
 
+/// The [`Plain`] states of the eight lanes, structure of arrays; `t` is
+/// every lane's next evaluation.
+#[derive(Clone, Copy, Debug, Default)]
+struct PlainLanes {
+    t: Lanes,
+    prev_t: Lanes,
+    prev_d: Lanes,
+    pp_t: Lanes,
+    pp_d: Lanes,
+    steps: [u32; LANES],
+    t_end: Lanes,
+}
+
+impl PlainLanes {
+    fn get(&self, l: usize) -> Plain {
+        Plain {
+            t: self.t[l],
+            prev: (self.prev_t[l], self.prev_d[l]),
+            pp: (self.pp_t[l], self.pp_d[l]),
+            steps: self.steps[l],
+            t_end: self.t_end[l],
+        }
+    }
+
+    fn set(&mut self, l: usize, s: &Plain) {
+        self.t[l] = s.t;
+        (self.prev_t[l], self.prev_d[l]) = s.prev;
+        (self.pp_t[l], self.pp_d[l]) = s.pp;
+        self.steps[l] = s.steps;
+        self.t_end[l] = s.t_end;
+    }
+
+    /// Takes the plain steps ([`is_plain_step`]) of the lanes of `lanes`
+    /// from the values `d`, without branches; returns the lanes that
+    /// stepped.
+    #[inline(always)]
+    fn step(&mut self, lanes: u8, d: &Lanes, params: &MarchParams) -> u8 {
+        let mut eps = [0.0; LANES];
+        match params.epsilon {
+            Epsilon::Absolute(e) => eps = [e; LANES],
+            Epsilon::PixelFootprint { .. } => {
+                for l in 0..LANES {
+                    eps[l] = params.epsilon_at(self.t[l]);
+                }
+            }
+        }
+        let mut bits = [0u32; LANES];
+        for l in 0..LANES {
+            let yes = ((lanes >> l) & 1 != 0) & is_plain_step(&self.get(l), d[l], eps[l], params.max_steps);
+            let (t, pt, pd) = (self.t[l], self.prev_t[l], self.prev_d[l]);
+            self.pp_t[l] = if yes { pt } else { self.pp_t[l] };
+            self.pp_d[l] = if yes { pd } else { self.pp_d[l] };
+            self.prev_t[l] = if yes { t } else { pt };
+            self.prev_d[l] = if yes { d[l] } else { pd };
+            self.t[l] = if yes { t + d[l] } else { t };
+            self.steps[l] += yes as u32;
+            bits[l] = (yes as u32) << l;
+        }
+        bits.iter().fold(0, |a, &b| a | b) as u8
+    }
+}
+
 /// Sets each packet candidate's lane mask from the candidate bits of the
-/// rays in the lanes.
+/// rays in the live lanes.
 #[inline(always)]
 fn set_lanes(pt: &mut PacketTracer<'_>, lane_ray: &[u32; LANES], live: u8, words: usize) {
     for (c, &k) in pt.packet.iter_mut().zip(&pt.slots) {
         let (w, b) = ((k / 64) as usize, k % 64);
-        let mut lanes = 0u8;
         for (l, &r) in lane_ray.iter().enumerate() {
-            if live & (1 << l) != 0 {
-                lanes |= (((pt.masks[r as usize * words + w] >> b) & 1) as u8) << l;
-            }
+            let on = live & (1 << l) != 0 && (pt.masks[r as usize * words + w] >> b) & 1 != 0;
+            c.lanes[l] = if on { u32::MAX } else { 0 };
         }
-        c.lanes = lanes;
     }
 }
 
-/// The culled union at the lanes of `live` (the rules of
+/// The culled union at the lanes of the packet's masks (the rules of
 /// `Field::distance`, lane by lane): `D/L`, and the deciding child of
 /// each lane.
 #[inline(always)]
-fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3], live: u8) -> (Lanes, [u32; LANES]) {
+fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes, [u32; LANES]) {
     let data = pt.data;
     let progs = data.programs.as_ref().expect("compiled");
     let mut best = [f32::INFINITY; LANES];
@@ -362,27 +443,25 @@ fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3], live: u8) -> (Lanes, [
         return (best, winner);
     }
     // In child order, every child whose box is nearer than the best value
-    // so far. The masks are computed lane-wise without branches (`&`,
-    // selects), so the loops vectorise.
+    // so far. The masks are lane-wise `u32`s combined with `&` and `|`,
+    // with no branches, so the loops vectorise.
     let PacketTracer { evaluator, packet, .. } = pt;
     for c in packet.iter() {
         let child = &data.children[c.child as usize];
         let (min, max) = (child.min, child.max);
-        let on = c.lanes & live;
         let mut need = [0u32; LANES];
         for l in 0..LANES {
             let ex = (min.x - p[0][l]).max(p[0][l] - max.x).max(0.0);
             let ey = (min.y - p[1][l]).max(p[1][l] - max.y).max(0.0);
             let ez = (min.z - p[2][l]).max(p[2][l] - max.z).max(0.0);
             let d2 = ex * ex + ey * ey + ez * ez;
-            let want = ((on >> l) & 1 != 0) & (best[l] > 0.0) & (d2 < best[l] * best[l]);
-            need[l] = (want as u32) << l;
+            let want = (best[l] > 0.0) & (d2 < best[l] * best[l]);
+            need[l] = c.lanes[l] & (want as u32).wrapping_neg();
         }
-        let need = need.iter().fold(0, |a, &x| a | x) as u8;
-        if need != 0 {
+        if need.iter().fold(0, |a, &x| a | x) != 0 {
             let d = eval_child(evaluator, data, c.child as usize, p);
             for l in 0..LANES {
-                let better = ((need >> l) & 1 != 0) & (d[l] < best[l]);
+                let better = (need[l] != 0) & (d[l] < best[l]);
                 best[l] = if better { d[l] } else { best[l] };
                 winner[l] = if better { c.child } else { winner[l] };
             }

@@ -248,16 +248,6 @@ struct Tile {
     h: u32,
 }
 
-fn tiles(width: u32, height: u32) -> Vec<Tile> {
-    let mut v = Vec::new();
-    for y0 in (0..height).step_by(TILE_SIZE as usize) {
-        for x0 in (0..width).step_by(TILE_SIZE as usize) {
-            v.push(Tile { x0, y0, w: TILE_SIZE.min(width - x0), h: TILE_SIZE.min(height - y0) });
-        }
-    }
-    v
-}
-
 /// One validated render, shared by the worker threads.
 struct Job<'a> {
     scene: &'a Scene,
@@ -281,66 +271,78 @@ impl Job<'_> {
 
     fn run(&self, progress: Progress<'_>) -> (Frame, RenderStats) {
         let (w, h) = (self.opts.width, self.opts.height);
-        let tiles = tiles(w, h);
         let spp = self.opts.spp;
         let adaptive = self.opts.adaptive && spp > 1;
-        let total = tiles.len() as u64 * if adaptive { 2 } else { 1 };
+        let bands = h.div_ceil(TILE_SIZE);
+        let total = bands as u64 * w.div_ceil(TILE_SIZE) as u64 * if adaptive { 2 } else { 1 };
         let done = AtomicU64::new(0);
         let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
 
+        // The frame is written in place, a band of tiles (TILE_SIZE rows)
+        // per task. Its buffers start zeroed by the allocator, so what a
+        // geometry render leaves alone (colour and material) costs nothing.
+        let n = (w * h) as usize;
+        let mut frame = Frame {
+            width: w,
+            height: h,
+            color: bytemuck::zeroed_vec(n),
+            depth: bytemuck::zeroed_vec(n),
+            normal: bytemuck::zeroed_vec(n),
+            steps: bytemuck::zeroed_vec(n),
+            position: bytemuck::zeroed_vec(n),
+            material: bytemuck::zeroed_vec(n),
+        };
+        let band_len = (TILE_SIZE * w) as usize;
+
         // Pass 1: every pixel, full grid or (adaptive) centre ray only.
         let first_spp = if adaptive { 1 } else { spp };
-        let results: Vec<(Vec<PixelSample>, RenderStats)> = tiles
-            .par_iter()
-            .map(|tile| {
-                let r = self.render_tile(tile, first_spp);
-                tick();
-                r
+        let stats: Vec<RenderStats> = frame_bands(&mut frame, band_len)
+            .map(|(band, mut out)| {
+                let mut stats = RenderStats::default();
+                for tile in band_tiles(band as u32, w, h) {
+                    let (px, st) = self.render_tile(&tile, first_spp);
+                    stats.add(&st);
+                    for y in 0..tile.h {
+                        let src = (y * tile.w) as usize;
+                        let dst = (y * w + tile.x0) as usize;
+                        for (k, s) in px[src..src + tile.w as usize].iter().enumerate() {
+                            out.put(dst + k, s, !self.geometry);
+                        }
+                    }
+                    tick();
+                }
+                stats
             })
             .collect();
-        let mut pixels = vec![MISS; (w * h) as usize];
-        let mut stats = RenderStats::default();
-        for (tile, (px, st)) in tiles.iter().zip(&results) {
-            stats.add(st);
-            for y in 0..tile.h {
-                let row = ((tile.y0 + y) * w + tile.x0) as usize;
-                let src = (y * tile.w) as usize;
-                pixels[row..row + tile.w as usize].copy_from_slice(&px[src..src + tile.w as usize]);
-            }
+        let mut total_stats = RenderStats::default();
+        for st in &stats {
+            total_stats.add(st);
         }
-        drop(results);
 
         // Pass 2 (adaptive): the full grid on edge pixels only.
         if adaptive {
-            let mask = edge_mask(&pixels, w, h);
-            let pixels_ref = &pixels;
-            let updates: Vec<(Vec<(usize, Vec3)>, RenderStats)> = tiles
-                .par_iter()
-                .map(|tile| {
-                    let r = self.refine_tile(tile, &mask, pixels_ref);
-                    tick();
-                    r
+            let mask = edge_mask_of(&frame);
+            let Frame { color, depth, normal, steps, position, material, .. } = &mut frame;
+            let aovs = (&depth[..], &normal[..], &steps[..], &position[..], &material[..]);
+            let stats: Vec<RenderStats> = color
+                .par_chunks_mut(band_len)
+                .enumerate()
+                .map(|(band, color)| {
+                    let mut stats = RenderStats::default();
+                    let base = band * band_len;
+                    for tile in band_tiles(band as u32, w, h) {
+                        let st = self.refine_tile(&tile, &mask, color, base, aovs);
+                        stats.add(&st);
+                        tick();
+                    }
+                    stats
                 })
                 .collect();
-            for (up, st) in &updates {
-                stats.add(st);
-                for &(i, c) in up {
-                    pixels[i].color = c;
-                }
+            for st in &stats {
+                total_stats.add(st);
             }
         }
-
-        let frame = Frame {
-            width: w,
-            height: h,
-            color: pixels.iter().map(|p| p.color).collect(),
-            depth: pixels.iter().map(|p| p.depth).collect(),
-            normal: pixels.iter().map(|p| p.normal).collect(),
-            steps: pixels.iter().map(|p| p.steps).collect(),
-            position: pixels.iter().map(|p| p.position).collect(),
-            material: pixels.iter().map(|p| p.albedo).collect(),
-        };
-        (frame, stats)
+        (frame, total_stats)
     }
 
     /// Renders every pixel of `tile` with an `spp × spp` grid; returns the
@@ -498,12 +500,19 @@ impl Job<'_> {
         out
     }
 
-    /// Supersamples the pixels of `tile` flagged in `mask`; returns their
-    /// new colours by image index.
-    fn refine_tile(&self, tile: &Tile, mask: &[bool], pixels: &[PixelSample]) -> (Vec<(usize, Vec3)>, RenderStats) {
+    /// Supersamples the pixels of `tile` flagged in `mask`, replacing their
+    /// colours in `color` (the band of the image that starts at pixel
+    /// `base`); the other AOVs of the first pass are in `aovs`.
+    fn refine_tile(
+        &self,
+        tile: &Tile,
+        mask: &[bool],
+        color: &mut [Vec3],
+        base: usize,
+        (depth, normal, steps, position, material): Aovs<'_>,
+    ) -> RenderStats {
         let mut shader = self.shader();
         let mut stats = RenderStats { tiles: 1, ..RenderStats::default() };
-        let mut out = Vec::new();
         let w = self.opts.width;
         for j in tile.y0..tile.y0 + tile.h {
             for i in tile.x0..tile.x0 + tile.w {
@@ -512,13 +521,80 @@ impl Job<'_> {
                     continue;
                 }
                 stats.supersampled_pixels += 1;
-                let s = self.grid_pixel(&mut shader, &mut stats, i, j, self.opts.spp, Some(&pixels[idx]));
-                out.push((idx, s.color));
+                let centre = PixelSample {
+                    color: color[idx - base],
+                    depth: depth[idx],
+                    normal: normal[idx],
+                    steps: steps[idx],
+                    position: position[idx],
+                    albedo: material[idx],
+                };
+                let s = self.grid_pixel(&mut shader, &mut stats, i, j, self.opts.spp, Some(&centre));
+                color[idx - base] = s.color;
             }
         }
         stats.evaluations = shader.evaluations();
-        (out, stats)
+        stats
     }
+}
+
+/// The first pass's depth, normal, steps, position and material.
+type Aovs<'a> = (&'a [f32], &'a [Vec3], &'a [u32], &'a [Vec3], &'a [Vec3]);
+
+/// A band of rows of a [`Frame`]'s buffers, written by one task.
+struct FrameBand<'a> {
+    color: &'a mut [Vec3],
+    depth: &'a mut [f32],
+    normal: &'a mut [Vec3],
+    steps: &'a mut [u32],
+    position: &'a mut [Vec3],
+    material: &'a mut [Vec3],
+}
+
+impl FrameBand<'_> {
+    /// Stores sample `s` at pixel `k` of the band; colour and material
+    /// only if `shaded`.
+    #[inline]
+    fn put(&mut self, k: usize, s: &PixelSample, shaded: bool) {
+        self.depth[k] = s.depth;
+        self.normal[k] = s.normal;
+        self.steps[k] = s.steps;
+        self.position[k] = s.position;
+        if shaded {
+            self.color[k] = s.color;
+            self.material[k] = s.albedo;
+        }
+    }
+}
+
+/// The frame cut into bands of `len` pixels, in parallel, with each band's
+/// index.
+fn frame_bands(frame: &mut Frame, len: usize) -> impl ParallelIterator<Item = (usize, FrameBand<'_>)> {
+    let Frame { color, depth, normal, steps, position, material, .. } = frame;
+    (
+        color.par_chunks_mut(len),
+        depth.par_chunks_mut(len),
+        normal.par_chunks_mut(len),
+        steps.par_chunks_mut(len),
+        position.par_chunks_mut(len),
+        material.par_chunks_mut(len),
+    )
+        .into_par_iter()
+        .enumerate()
+        .map(|(b, (color, depth, normal, steps, position, material))| {
+            (b, FrameBand { color, depth, normal, steps, position, material })
+        })
+}
+
+/// The tiles of band `band` (rows `band·TILE_SIZE ..`), left to right.
+fn band_tiles(band: u32, width: u32, height: u32) -> impl Iterator<Item = Tile> {
+    let y0 = band * TILE_SIZE;
+    (0..width).step_by(TILE_SIZE as usize).map(move |x0| Tile {
+        x0,
+        y0,
+        w: TILE_SIZE.min(width - x0),
+        h: TILE_SIZE.min(height - y0),
+    })
 }
 
 const MISS: PixelSample = PixelSample {
@@ -536,6 +612,23 @@ const MISS: PixelSample = PixelSample {
 /// about 25° apart, albedos or (roughly gamma-encoded) colours differing by
 /// more than 5% in a channel.
 pub fn edge_mask(pixels: &[PixelSample], width: u32, height: u32) -> Vec<bool> {
+    edge_mask_by(|i| pixels[i], width, height)
+}
+
+/// [`edge_mask`] of a frame's pixels.
+fn edge_mask_of(frame: &Frame) -> Vec<bool> {
+    let sample = |i: usize| PixelSample {
+        color: frame.color[i],
+        depth: frame.depth[i],
+        normal: frame.normal[i],
+        steps: frame.steps[i],
+        position: frame.position[i],
+        albedo: frame.material[i],
+    };
+    edge_mask_by(sample, frame.width, frame.height)
+}
+
+fn edge_mask_by(pixel: impl Fn(usize) -> PixelSample, width: u32, height: u32) -> Vec<bool> {
     let (w, h) = (width as i64, height as i64);
     let differs = |a: &PixelSample, b: &PixelSample| -> bool {
         let (ha, hb) = (a.depth.is_finite(), b.depth.is_finite());
@@ -556,7 +649,7 @@ pub fn edge_mask(pixels: &[PixelSample], width: u32, height: u32) -> Vec<bool> {
             || a.normal.dot(b.normal) < 0.9
             || (a.albedo - b.albedo).abs().max_element() > 0.04
     };
-    let mut mask = vec![false; pixels.len()];
+    let mut mask = vec![false; (width as usize) * (height as usize)];
     for y in 0..h {
         for x in 0..w {
             let i = (y * w + x) as usize;
@@ -566,7 +659,7 @@ pub fn edge_mask(pixels: &[PixelSample], width: u32, height: u32) -> Vec<bool> {
                     if (dx, dy) == (0, 0) || nx < 0 || ny < 0 || nx >= w || ny >= h {
                         continue;
                     }
-                    if differs(&pixels[i], &pixels[(ny * w + nx) as usize]) {
+                    if differs(&pixel(i), &pixel((ny * w + nx) as usize)) {
                         mask[i] = true;
                         break 'n;
                     }

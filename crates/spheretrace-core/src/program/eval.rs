@@ -207,8 +207,11 @@ impl Evaluator {
     #[inline(always)]
     pub fn eval_chunk(&mut self, program: &Program, p: [[f32; LANES]; 3]) -> [f32; LANES] {
         self.evaluations += LANES as u64;
-        self.reserve(program);
         let prog = &program.0;
+        if let Some(r) = lanes::run_single(&prog.instrs, &p) {
+            return r;
+        }
+        self.reserve(program);
         self.lane_points[0] = p;
         lanes::run_chunk(&prog.instrs, &mut self.lane_points, &mut self.lane_values);
         self.lane_values[prog.output as usize]

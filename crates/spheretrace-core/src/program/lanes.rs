@@ -125,6 +125,40 @@ fn chamfer(op: BoolOp, a: &Lane, b: &Lane, k: f32) -> Lane {
     }
 }
 
+/// A sphere of radius `r` at `-offset`: `|p + offset| - r`.
+#[inline(always)]
+fn sphere_at(radius: f32, o: Vec3, p: &LanePoint) -> Lane {
+    let [x, y, z] = p;
+    let mut r = [0.0; LANES];
+    for i in 0..LANES {
+        let (x, y, z) = (x[i] + o.x, y[i] + o.y, z[i] + o.z);
+        r[i] = (x * x + y * y + z * z).sqrt() - radius;
+    }
+    r
+}
+
+/// `prim(p + offset)`.
+#[inline(always)]
+fn prim_at(prim: &Primitive, o: Vec3, p: &LanePoint) -> Lane {
+    let [x, y, z] = p;
+    let q = [map1(x, |v| v + o.x), map1(y, |v| v + o.y), map1(z, |v| v + o.z)];
+    primitive(prim, &q)
+}
+
+/// One chunk of a program that is a single primitive instruction on the
+/// input point (most children of a scene's top-level union), without the
+/// register files; the same formulas as [`run_block`]. `None` for any
+/// other program.
+#[inline(always)]
+pub(super) fn run_single(instrs: &[Instr], p: &LanePoint) -> Option<Lane> {
+    match instrs {
+        [Instr::PrimAt { p: 0, offset, prim: Primitive::Sphere(s), .. }] => Some(sphere_at(s.radius, *offset, p)),
+        [Instr::PrimAt { p: 0, offset, prim, .. }] => Some(prim_at(prim, *offset, p)),
+        [Instr::Prim { p: 0, prim, .. }] => Some(primitive(prim, p)),
+        _ => None,
+    }
+}
+
 /// Chunks per block of [`run_all`]: each instruction runs over the whole
 /// block before the next, so its dispatch is paid once per 256 points.
 pub(super) const BLOCK: usize = 32;
@@ -193,45 +227,27 @@ fn run_block<const S: usize>(instrs: &[Instr], points: &mut [LanePoint], values:
                 values[pi(*dst, c)] = primitive(prim, &points[pi(*p, c)]);
             }),
             Instr::PrimAt { dst, p, offset, prim } => {
-                let o = *offset;
                 // The common primitives with the match hoisted out of the
                 // chunk loop.
                 match prim {
                     Primitive::Sphere(s) => chunks!(|c| {
-                        let [x, y, z] = &points[pi(*p, c)];
-                        let mut r = [0.0; LANES];
-                        for i in 0..LANES {
-                            let (x, y, z) = (x[i] + o.x, y[i] + o.y, z[i] + o.z);
-                            r[i] = (x * x + y * y + z * z).sqrt() - s.radius;
-                        }
-                        values[pi(*dst, c)] = r;
+                        values[pi(*dst, c)] = sphere_at(s.radius, *offset, &points[pi(*p, c)]);
                     }),
                     _ => chunks!(|c| {
-                        let [x, y, z] = &points[pi(*p, c)];
-                        let q = [map1(x, |v| v + o.x), map1(y, |v| v + o.y), map1(z, |v| v + o.z)];
-                        values[pi(*dst, c)] = primitive(prim, &q);
+                        values[pi(*dst, c)] = prim_at(prim, *offset, &points[pi(*p, c)]);
                     }),
                 }
             }
             Instr::MinPrimAt { dst, a, p, offset, prim } => {
-                let o = *offset;
+                let min = |a: f32, b: f32| if b < a { b } else { a };
                 match prim {
                     Primitive::Sphere(s) => chunks!(|c| {
-                        let [x, y, z] = &points[pi(*p, c)];
-                        let acc = &values[pi(*a, c)];
-                        let mut r = [0.0; LANES];
-                        for i in 0..LANES {
-                            let (x, y, z) = (x[i] + o.x, y[i] + o.y, z[i] + o.z);
-                            let b = (x * x + y * y + z * z).sqrt() - s.radius;
-                            r[i] = if b < acc[i] { b } else { acc[i] };
-                        }
-                        values[pi(*dst, c)] = r;
+                        let b = sphere_at(s.radius, *offset, &points[pi(*p, c)]);
+                        values[pi(*dst, c)] = map2(&values[pi(*a, c)], &b, min);
                     }),
                     _ => chunks!(|c| {
-                        let [x, y, z] = &points[pi(*p, c)];
-                        let q = [map1(x, |v| v + o.x), map1(y, |v| v + o.y), map1(z, |v| v + o.z)];
-                        let b = primitive(prim, &q);
-                        values[pi(*dst, c)] = map2(&values[pi(*a, c)], &b, |a, b| if b < a { b } else { a });
+                        let b = prim_at(prim, *offset, &points[pi(*p, c)]);
+                        values[pi(*dst, c)] = map2(&values[pi(*a, c)], &b, min);
                     }),
                 }
             }
