@@ -29,6 +29,7 @@ pub mod domain;
 pub mod eval;
 pub mod gradient;
 pub mod grid;
+pub mod interval;
 pub mod material;
 pub mod ops;
 pub mod primitives;

@@ -158,3 +158,61 @@ fn gradients_agree_with_the_analytic_normal() {
     s.distance_batch(&[Vec3::ZERO, Vec3::X * 2.0, p], &mut out);
     assert_eq!(out[..2], [-1.0, 1.0]);
 }
+
+#[test]
+fn interval_bounds_enclose_the_distance_on_random_trees() {
+    let mut rng = Rng::new(300);
+    let mut finite = 0;
+    for t in 0..300 {
+        let s = tree(&mut rng, 1 + t % 3);
+        for _ in 0..20 {
+            // Boxes from points to a few units wide, some of them flat
+            // (the box of an axis-aligned ray segment).
+            let c = rng.vec3(-3.0, 3.0);
+            let mut h = rng.vec3(0.0, 1.5) * rng.f32();
+            if rng.below(3) == 0 {
+                h.x = 0.0;
+                h.y = 0.0;
+            }
+            let (lo, hi) = s.interval(c - h, c + h);
+            assert!(lo <= hi, "tree {t}: empty interval [{lo}, {hi}]");
+            if lo.is_finite() {
+                finite += 1;
+            }
+            for _ in 0..50 {
+                let p = c + h * rng.vec3(-1.0, 1.0);
+                let d = s.distance(p);
+                let tol = 1e-4 * (1.0 + d.abs());
+                assert!(
+                    d >= lo - tol && d <= hi + tol,
+                    "tree {t}: D({p}) = {d} outside [{lo}, {hi}] over the box {c} ± {h}\n{s:?}"
+                );
+            }
+        }
+    }
+    assert!(finite > 5000, "only {finite} finite bounds");
+}
+
+#[test]
+fn interval_bounds_are_tight_for_spheres_boxes_and_planes() {
+    // Along a segment parallel to z, a translated sphere's lower bound is
+    // its closest approach, and so on: tight rules, not Lipschitz ones.
+    let s = sphere(0.5).translate(1.0, 2.0, 3.0);
+    let (lo, hi) = s.interval(Vec3::new(1.3, 2.4, -5.0), Vec3::new(1.3, 2.4, 5.0));
+    assert_close(lo, 0.0, 1e-6, "sphere: the segment touches it");
+    assert_close(hi, Vec3::new(0.3, 0.4, 8.0).length() - 0.5, 1e-5, "sphere: farthest end");
+    let (lo, _) = s.interval(Vec3::new(1.6, 2.8, -5.0), Vec3::new(1.6, 2.8, 5.0));
+    assert_close(lo, 0.5, 1e-6, "sphere: passes at 1.0 from the centre");
+    let b = cuboid(Vec3::new(1.0, 0.5, 0.25)).rotate_y(90.0);
+    let (lo, hi) = b.interval(Vec3::new(2.0, 0.0, 0.0), Vec3::new(2.0, 0.0, 0.0));
+    assert_close(lo, 1.75, 1e-5, "rotated box at a point");
+    assert_close(hi, 1.75, 1e-5, "rotated box at a point");
+    let p = plane(Vec3::Y, -1.0);
+    let (lo, hi) = p.interval(Vec3::new(-1.0, 2.0, -1.0), Vec3::new(1.0, 3.0, 1.0));
+    assert_close(lo, p.distance(Vec3::new(0.0, 2.0, 0.0)), 1e-6, "plane: lowest face");
+    assert_close(hi, p.distance(Vec3::new(0.0, 3.0, 0.0)), 1e-6, "plane: highest face");
+    // A union takes the least of its children.
+    let u = union([s.clone(), sphere(0.25)]);
+    let (lo, _) = u.interval(Vec3::new(1.0, 0.0, 0.0), Vec3::new(1.0, 0.0, 0.0));
+    assert_close(lo, 0.75, 1e-6, "union");
+}

@@ -41,6 +41,7 @@
 use std::borrow::Cow;
 
 use glam::{Vec3, Vec3A};
+use spheretrace_core::primitives::Primitive;
 use spheretrace_core::program::{Evaluator, Program};
 use spheretrace_core::{Aabb, Material, Node, Shape};
 
@@ -134,6 +135,31 @@ pub(crate) struct Child {
     /// itself, not across the whole scene.
     pub inv_lipschitz: f32,
     pub shape: Shape,
+    /// The child as `prim(p + offset)` when it is a translated sphere, box
+    /// or round box: the most common objects, whose interval bound
+    /// [`child_meets_segment`] then computes inline.
+    pub translated: Option<(Vec3, Primitive)>,
+}
+
+/// `Some((offset, prim))` when `shape` (under material tags) is
+/// `prim(p + offset)` for a sphere, box or round box `prim`.
+fn translated_primitive(shape: &Shape) -> Option<(Vec3, Primitive)> {
+    let mut s = shape;
+    while let Node::Material { shape, .. } = s.node() {
+        s = shape;
+    }
+    let (offset, s) = match s.node() {
+        Node::Transform { shape, inverse, factor } if inverse.matrix3 == glam::Mat3A::IDENTITY && *factor == 1.0 => {
+            (Vec3::from(inverse.translation), shape)
+        }
+        _ => (Vec3::ZERO, s),
+    };
+    match s.node() {
+        Node::Primitive(p @ (Primitive::Sphere(_) | Primitive::Cuboid(_) | Primitive::RoundBox(_))) => {
+            Some((offset, p.clone()))
+        }
+        _ => None,
+    }
 }
 
 fn inverse(l: f32) -> f32 {
@@ -165,6 +191,7 @@ impl PreparedField {
                         max: b.max.into(),
                         inv_lipschitz: inverse(c.lipschitz()),
                         shape: c.clone(),
+                        translated: translated_primitive(c),
                     }
                 })
                 .collect(),
@@ -396,13 +423,9 @@ impl<'a> Field<'a> {
         let meets = |min: Vec3A, max: Vec3A| segment_meets_box(min, max, pad, ray, &inv, t0, t1);
         match &data.bvh {
             Some(bvh) => {
-                for &i in &bvh.unbounded {
-                    let c = &data.children[i as usize];
-                    if meets(c.min, c.max) {
-                        self.active.push(i);
-                    }
-                }
+                self.active.extend_from_slice(&bvh.unbounded);
                 bvh.collect(&data.boxes, meets, &mut self.active);
+                self.active.retain(|&i| child_meets_segment(&data.children[i as usize], pad, ray, &inv, t0, t1));
                 // Along a long list (a soft shadow's wide penumbra pad), the
                 // nearest-first search of the whole hierarchy is cheaper per
                 // step than the list, and its value (the full field) is
@@ -414,7 +437,7 @@ impl<'a> Field<'a> {
             }
             None => {
                 for (i, c) in data.children.iter().enumerate() {
-                    if meets(c.min, c.max) {
+                    if child_meets_segment(c, pad, ray, &inv, t0, t1) {
                         self.active.push(i as u32);
                     }
                 }
@@ -542,17 +565,24 @@ impl<'a> Field<'a> {
 /// order, with the ray's reciprocal direction `inv` computed once.
 #[inline(always)]
 pub(crate) fn segment_meets_box(min: Vec3A, max: Vec3A, pad: f32, ray: &Ray, inv: &[f32; 3], t0: f32, t1: f32) -> bool {
+    segment_in_box(min, max, pad, ray, inv, t0, t1).is_some()
+}
+
+/// The part `[a, b]` of `ray(t0..=t1)` inside the box `[min, max]` grown
+/// by `pad` (see [`segment_meets_box`]), if any.
+#[inline(always)]
+fn segment_in_box(min: Vec3A, max: Vec3A, pad: f32, ray: &Ray, inv: &[f32; 3], t0: f32, t1: f32) -> Option<(f32, f32)> {
     let pad = pad.max(0.0);
     let (lo, hi) = (min - Vec3A::splat(pad), max + Vec3A::splat(pad));
     if lo.cmpgt(hi).any() {
-        return false;
+        return None;
     }
     let (o, d) = (ray.origin, ray.dir);
     let (mut near, mut far) = (f32::NEG_INFINITY, f32::INFINITY);
     for i in 0..3 {
         if d[i] == 0.0 {
             if o[i] < lo[i] || o[i] > hi[i] {
-                return false;
+                return None;
             }
             continue;
         }
@@ -561,7 +591,43 @@ pub(crate) fn segment_meets_box(min: Vec3A, max: Vec3A, pad: f32, ray: &Ray, inv
         near = near.max(a.min(b));
         far = far.min(a.max(b));
     }
-    near <= far && near <= t1 && far >= t0
+    (near <= far && near <= t1 && far >= t0).then(|| (near.max(t0), far.min(t1)))
+}
+
+/// Whether child `c` can come within `pad` of `ray(t0..=t1)`: its box
+/// grown by `pad` meets the segment, and over the box around the part of
+/// the segment inside it, the lower bound of `D_c/L_c` by interval
+/// arithmetic ([`Shape::interval`]) is below `pad`. A child for which this
+/// fails stays at least `pad` from every point of the segment, so leaving
+/// it out changes neither where the union is below `pad` nor the safety
+/// of a step (see [`Field::restrict_to_segment`]).
+#[inline(always)]
+pub(crate) fn child_meets_segment(c: &Child, pad: f32, ray: &Ray, inv: &[f32; 3], t0: f32, t1: f32) -> bool {
+    match segment_in_box(c.min, c.max, pad, ray, inv, t0, t1) {
+        Some((a, b)) => child_meets_span(c, pad, ray, a, b),
+        None => false,
+    }
+}
+
+/// The interval part of [`child_meets_segment`], on `ray(a..=b)`.
+#[inline(never)]
+fn child_meets_span(c: &Child, pad: f32, ray: &Ray, a: f32, b: f32) -> bool {
+    let (p, q) = (ray.at(a), ray.at(b));
+    let (min, max) = (p.min(q), p.max(q));
+    let lo = match &c.translated {
+        // `Shape::interval`'s rule for these, inline: the primitive at the
+        // box point nearest its centre.
+        Some((o, prim)) => {
+            let near = Vec3::ZERO.clamp(min + *o, max + *o).abs();
+            match prim {
+                Primitive::Sphere(s) => near.length() - s.radius,
+                _ => prim.distance(near),
+            }
+        }
+        None => c.shape.interval(min, max).0,
+    };
+    // Slack for the rounding of the bound.
+    lo * c.inv_lipschitz < pad * (1.0 + 1e-4) + 1e-6
 }
 
 /// What to do when the ray starts inside a solid.

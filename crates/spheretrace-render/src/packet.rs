@@ -40,7 +40,7 @@ use glam::Vec3A;
 use spheretrace_core::program::{Backend, Evaluator, LANES};
 
 use crate::camera::{Ray, RayGenerator};
-use crate::march::{is_plain_step, segment_meets_box, March, MarchParams, Next, Plain, PreparedField, Tracer};
+use crate::march::{child_meets_segment, is_plain_step, March, MarchParams, Next, Plain, PreparedField, Tracer};
 use crate::scene::Epsilon;
 
 /// A candidate of the current packet: a child and the lanes it matters to
@@ -213,7 +213,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
             let m = &mut pt.masks[r * words..(r + 1) * words];
             for (k, &c) in pt.tile.iter().enumerate() {
                 let child = &data.children[c as usize];
-                if segment_meets_box(child.min, child.max, pad, ray, &inv, t_start, t_end) {
+                if child_meets_segment(child, pad, ray, &inv, t_start, t_end) {
                     m[k / 64] |= 1 << (k % 64);
                 }
             }
