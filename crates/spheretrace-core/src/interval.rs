@@ -49,6 +49,27 @@ impl Shape {
     }
 }
 
+impl Shape {
+    /// Whether [`Shape::interval`] uses only tight rules on this tree (no
+    /// Lipschitz fallback) and so can cull well for little cost.
+    pub fn interval_is_tight(&self) -> bool {
+        match self.node() {
+            Node::Primitive(p) => {
+                matches!(p, Primitive::Sphere(_) | Primitive::Cuboid(_) | Primitive::RoundBox(_) | Primitive::Plane(_))
+            }
+            Node::Union(v) | Node::Intersection(v) => v.iter().all(Shape::interval_is_tight),
+            Node::Difference(a, b) | Node::Smooth { a, b, .. } | Node::Chamfer { a, b, .. } => {
+                a.interval_is_tight() && b.interval_is_tight()
+            }
+            Node::Transform { shape, .. }
+            | Node::Round { shape, .. }
+            | Node::Onion { shape, .. }
+            | Node::Material { shape, .. } => shape.interval_is_tight(),
+            _ => false,
+        }
+    }
+}
+
 fn interval(shape: &Shape, min: Vec3, max: Vec3) -> (f32, f32) {
     match shape.node() {
         Node::Primitive(p) => primitive(p, min, max).unwrap_or_else(|| lipschitz(shape, min, max)),

@@ -135,10 +135,34 @@ pub(crate) struct Child {
     /// itself, not across the whole scene.
     pub inv_lipschitz: f32,
     pub shape: Shape,
-    /// The child as `prim(p + offset)` when it is a translated sphere, box
-    /// or round box: the most common objects, whose interval bound
-    /// [`child_meets_segment`] then computes inline.
-    pub translated: Option<(Vec3, Primitive)>,
+    /// How [`child_meets_segment`] bounds this child over a stretch of ray.
+    pub bound: ChildBound,
+}
+
+/// The interval bound of a child used to cull it along rays.
+#[derive(Clone, Debug)]
+pub(crate) enum ChildBound {
+    /// Its box only: [`Shape::interval`] would fall back to Lipschitz
+    /// bounds somewhere in the tree, which cost an evaluation and rarely
+    /// cull.
+    Box,
+    /// `prim(p + offset)`, a translated sphere, box or round box (the most
+    /// common objects): `Shape::interval`'s rule, inline.
+    Translated(Vec3, Primitive),
+    /// [`Shape::interval`], tight on this tree ([`Shape::interval_is_tight`]).
+    Tree,
+}
+
+impl ChildBound {
+    fn of(shape: &Shape) -> ChildBound {
+        if let Some((o, p)) = translated_primitive(shape) {
+            ChildBound::Translated(o, p)
+        } else if shape.interval_is_tight() && shape.node_count() <= 32 {
+            ChildBound::Tree
+        } else {
+            ChildBound::Box
+        }
+    }
 }
 
 /// `Some((offset, prim))` when `shape` (under material tags) is
@@ -191,7 +215,7 @@ impl PreparedField {
                         max: b.max.into(),
                         inv_lipschitz: inverse(c.lipschitz()),
                         shape: c.clone(),
-                        translated: translated_primitive(c),
+                        bound: ChildBound::of(c),
                     }
                 })
                 .collect(),
@@ -425,7 +449,9 @@ impl<'a> Field<'a> {
             Some(bvh) => {
                 self.active.extend_from_slice(&bvh.unbounded);
                 bvh.collect(&data.boxes, meets, &mut self.active);
-                self.active.retain(|&i| child_meets_segment(&data.children[i as usize], pad, ray, &inv, t0, t1));
+                if !fallback {
+                    self.active.retain(|&i| child_meets_segment(&data.children[i as usize], pad, ray, &inv, t0, t1));
+                }
                 // Along a long list (a soft shadow's wide penumbra pad), the
                 // nearest-first search of the whole hierarchy is cheaper per
                 // step than the list, and its value (the full field) is
@@ -437,7 +463,7 @@ impl<'a> Field<'a> {
             }
             None => {
                 for (i, c) in data.children.iter().enumerate() {
-                    if child_meets_segment(c, pad, ray, &inv, t0, t1) {
+                    if if fallback { meets(c.min, c.max) } else { child_meets_segment(c, pad, ray, &inv, t0, t1) } {
                         self.active.push(i as u32);
                     }
                 }
@@ -604,6 +630,7 @@ fn segment_in_box(min: Vec3A, max: Vec3A, pad: f32, ray: &Ray, inv: &[f32; 3], t
 #[inline(always)]
 pub(crate) fn child_meets_segment(c: &Child, pad: f32, ray: &Ray, inv: &[f32; 3], t0: f32, t1: f32) -> bool {
     match segment_in_box(c.min, c.max, pad, ray, inv, t0, t1) {
+        Some(_) if matches!(c.bound, ChildBound::Box) => true,
         Some((a, b)) => child_meets_span(c, pad, ray, a, b),
         None => false,
     }
@@ -614,17 +641,18 @@ pub(crate) fn child_meets_segment(c: &Child, pad: f32, ray: &Ray, inv: &[f32; 3]
 fn child_meets_span(c: &Child, pad: f32, ray: &Ray, a: f32, b: f32) -> bool {
     let (p, q) = (ray.at(a), ray.at(b));
     let (min, max) = (p.min(q), p.max(q));
-    let lo = match &c.translated {
+    let lo = match &c.bound {
+        ChildBound::Box => return true,
         // `Shape::interval`'s rule for these, inline: the primitive at the
         // box point nearest its centre.
-        Some((o, prim)) => {
+        ChildBound::Translated(o, prim) => {
             let near = Vec3::ZERO.clamp(min + *o, max + *o).abs();
             match prim {
                 Primitive::Sphere(s) => near.length() - s.radius,
                 _ => prim.distance(near),
             }
         }
-        None => c.shape.interval(min, max).0,
+        ChildBound::Tree => c.shape.interval(min, max).0,
     };
     // Slack for the rounding of the bound.
     lo * c.inv_lipschitz < pad * (1.0 + 1e-4) + 1e-6
