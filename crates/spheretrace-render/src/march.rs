@@ -859,6 +859,9 @@ pub(crate) struct Plain {
 /// arithmetic, as [`Tracer::outside`] and [`Tracer::advance`] for
 /// [`MarchMode::Hart`], so a driver that takes the plain steps itself takes
 /// the steps of the scalar tracer bit for bit.
+// `!(a < b)` is not `a >= b` for NaN, and the scalar tracer's tests are
+// written as `a < b`.
+#[allow(clippy::neg_cmp_op_on_partial_ord)]
 #[inline(always)]
 pub(crate) fn is_plain_step(s: &Plain, d: f32, eps: f32, max_steps: u32) -> bool {
     let (t, b) = (s.t, s.prev);

@@ -391,8 +391,8 @@ impl PlainLanes {
         match params.epsilon {
             Epsilon::Absolute(e) => eps = [e; LANES],
             Epsilon::PixelFootprint { .. } => {
-                for l in 0..LANES {
-                    eps[l] = params.epsilon_at(self.t[l]);
+                for (e, &t) in eps.iter_mut().zip(&self.t) {
+                    *e = params.epsilon_at(t);
                 }
             }
         }
