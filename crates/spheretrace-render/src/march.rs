@@ -431,7 +431,10 @@ impl<'a> Field<'a> {
 
     /// [`Field::restrict_to_segment`] that always keeps the list, however
     /// long: the march of primary and reflected rays, so that the packet
-    /// marcher, which keeps its lists, sees the same values.
+    /// marcher, which keeps its lists, sees the same values. It also drops
+    /// the children whose interval bound over the part of the segment in
+    /// their box stays at or above `pad` (`child_meets_segment`), which
+    /// keeps both properties above.
     pub fn restrict_to_segment_list(&mut self, ray: &Ray, t0: f32, t1: f32, pad: f32) {
         self.restrict(ray, t0, t1, pad, false);
     }

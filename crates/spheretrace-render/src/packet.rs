@@ -11,8 +11,9 @@
 //! tile's rays eight at a time:
 //!
 //! 1. Each ray is clipped to the shape's box and, from the tile's
-//!    candidates, marks the children whose grown boxes its segment meets:
-//!    exactly the set [`Field::restrict_to_segment`](crate::march::Field::restrict_to_segment)
+//!    candidates, marks the children it can come near (grown box and
+//!    interval bound, `march::child_meets_segment`): exactly the set
+//!    [`Field::restrict_to_segment_list`](crate::march::Field::restrict_to_segment_list)
 //!    would give the ray alone. Rays that meet none are misses.
 //! 2. Eight lanes march eight rays; a lane whose ray is done takes the next
 //!    ray of the tile at once, so a few slow grazing rays do not hold up
@@ -22,11 +23,15 @@
 //!    applied lane by lane: in child order, each child whose box is nearer
 //!    than the best value so far. A child no live lane needs is not
 //!    evaluated.
-//! 4. Each lane feeds its value to its own [`Tracer`], the same state
-//!    machine the single-ray marcher drives, so for exact fields a lane
-//!    takes the very steps the single-ray marcher would, and the hit mask
-//!    and depths match it (the engines tests check this on every built-in
-//!    scene).
+//! 4. Each lane has its own [`Tracer`], the same state machine the
+//!    single-ray marcher drives, so for exact fields a lane takes the very
+//!    steps the single-ray marcher would, and the hit mask and depths
+//!    match it (the engines tests check this on every built-in scene). The
+//!    plain Hart steps outside solids, nearly all of them, are taken here
+//!    in SIMD from a structure-of-arrays copy of the tracers' state
+//!    (`march::Plain`, with the tracer's own rule `march::is_plain_step`); a lane is
+//!    handed back to its tracer for the rest (refinement, closest-approach
+//!    searches, the step limit, the segment's end, relaxed steps).
 //! 5. Normals and materials at the hits come from the single-ray code
 //!    ([`Field::surface`](crate::march::Field::surface)), so the packet
 //!    engine's images are those of the single-ray engines bit for bit.
