@@ -163,6 +163,15 @@ fn steps_are_counted_and_box_misses_are_free() {
     let mut f = Field::new(&s);
     let m = march(&mut f, &Ray { origin: Vec3::new(1.01, 0.0, 5.0), dir: Vec3::NEG_Z }, &params(1e-4));
     assert!(!m.is_hit() && m.steps <= 2, "{m:?}");
+
+    // Nor for one whose box it meets but whose surface it passes farther
+    // than its pad (4ε) from: the interval bound drops it. Closer than the
+    // pad, it is marched as before.
+    let before = f.evaluations();
+    let m = march(&mut f, &Ray { origin: Vec3::new(0.8, 0.8, 5.0), dir: Vec3::NEG_Z }, &params(1e-4));
+    assert_eq!((m.outcome, m.steps, f.evaluations() - before), (Outcome::Miss, 0, 0));
+    let m = march(&mut f, &Ray { origin: near, dir: Vec3::NEG_Z }, &params(2e-4));
+    assert!(!m.is_hit() && m.steps > 10, "{m:?}");
 }
 
 #[test]
