@@ -100,6 +100,20 @@ impl Bvh {
     /// Appends to `out` every bounded child whose node boxes and own box
     /// pass `test` (a conservative overlap test of a box), in tree order.
     pub fn collect(&self, boxes: &[(Vec3A, Vec3A)], test: impl Fn(Vec3A, Vec3A) -> bool, out: &mut Vec<u32>) {
+        self.collect_by(
+            &test,
+            |i| {
+                let (a, b) = boxes[i as usize];
+                test(a, b)
+            },
+            out,
+        );
+    }
+
+    /// [`Bvh::collect`] with a test of its own for the items: `node(min,
+    /// max)` prunes the hierarchy, and `item(i)` decides each item of the
+    /// leaves reached.
+    pub fn collect_by(&self, node: impl Fn(Vec3A, Vec3A) -> bool, item: impl Fn(u32) -> bool, out: &mut Vec<u32>) {
         if self.nodes.is_empty() {
             return;
         }
@@ -108,16 +122,11 @@ impl Bvh {
         while top > 0 {
             top -= 1;
             let n = self.nodes[stack[top] as usize];
-            if !test(n.min, n.max) {
+            if !node(n.min, n.max) {
                 continue;
             }
             if n.is_leaf() {
-                for &i in &self.items[n.index as usize..(n.index + n.count) as usize] {
-                    let (a, b) = boxes[i as usize];
-                    if test(a, b) {
-                        out.push(i);
-                    }
-                }
+                out.extend(self.items[n.index as usize..(n.index + n.count) as usize].iter().filter(|&&i| item(i)));
             } else {
                 let left = stack[top] + 1;
                 stack[top] = n.index;

@@ -448,13 +448,20 @@ impl<'a> Field<'a> {
         self.restricted = true;
         let inv = [1.0 / ray.dir.x, 1.0 / ray.dir.y, 1.0 / ray.dir.z];
         let meets = |min: Vec3A, max: Vec3A| segment_meets_box(min, max, pad, ray, &inv, t0, t1);
+        // Shadow rays (`fallback`), whose pads are wide, test boxes only;
+        // list restrictions add the interval bound.
+        let keep = |i: u32| {
+            let c = &data.children[i as usize];
+            if fallback {
+                meets(c.min, c.max)
+            } else {
+                child_meets_segment(c, pad, ray, &inv, t0, t1)
+            }
+        };
         match &data.bvh {
             Some(bvh) => {
-                self.active.extend_from_slice(&bvh.unbounded);
-                bvh.collect(&data.boxes, meets, &mut self.active);
-                if !fallback {
-                    self.active.retain(|&i| child_meets_segment(&data.children[i as usize], pad, ray, &inv, t0, t1));
-                }
+                self.active.extend(bvh.unbounded.iter().copied().filter(|&i| keep(i)));
+                bvh.collect_by(meets, keep, &mut self.active);
                 // Along a long list (a soft shadow's wide penumbra pad), the
                 // nearest-first search of the whole hierarchy is cheaper per
                 // step than the list, and its value (the full field) is
@@ -464,13 +471,7 @@ impl<'a> Field<'a> {
                 }
                 self.active.sort_unstable();
             }
-            None => {
-                for (i, c) in data.children.iter().enumerate() {
-                    if if fallback { meets(c.min, c.max) } else { child_meets_segment(c, pad, ray, &inv, t0, t1) } {
-                        self.active.push(i as u32);
-                    }
-                }
-            }
+            None => self.active.extend((0..data.children.len() as u32).filter(|&i| keep(i))),
         }
     }
 
@@ -639,13 +640,14 @@ pub(crate) fn child_meets_segment(c: &Child, pad: f32, ray: &Ray, inv: &[f32; 3]
     }
 }
 
-/// The interval part of [`child_meets_segment`], on `ray(a..=b)`.
+/// The interval part of [`child_meets_segment`], on `ray(a..=b)`, for a
+/// child whose bound is not [`ChildBound::Box`].
 #[inline(never)]
 fn child_meets_span(c: &Child, pad: f32, ray: &Ray, a: f32, b: f32) -> bool {
     let (p, q) = (ray.at(a), ray.at(b));
     let (min, max) = (p.min(q), p.max(q));
     let lo = match &c.bound {
-        ChildBound::Box => return true,
+        ChildBound::Box => f32::NEG_INFINITY,
         // `Shape::interval`'s rule for these, inline: the primitive at the
         // box point nearest its centre.
         ChildBound::Translated(o, prim) => {
@@ -869,9 +871,7 @@ pub(crate) struct Plain {
 pub(crate) fn is_plain_step(s: &Plain, d: f32, eps: f32, max_steps: u32) -> bool {
     let (t, b) = (s.t, s.prev);
     let a = if s.pp.0.is_finite() { s.pp } else { b };
-    let left = if b.0 > a.0 { 0.5 * (a.1 + b.1 - (b.0 - a.0)) } else { b.1 };
-    let right = 0.5 * (b.1 + d - (t - b.0));
-    let closest = (d > b.1) & (left.min(right) < eps);
+    let closest = (d > b.1) & (closest_lower_bound(a, b, (t, d)) < eps);
     !(d < eps) & !closest & (s.steps < max_steps) & !(t + d > s.t_end)
 }
 
@@ -1135,12 +1135,19 @@ struct Closest {
 /// Most evaluations of a closest-approach search.
 const MAX_CLOSEST_STEPS: u32 = 24;
 
+/// The Lipschitz lower bound of the field between samples `a`, `b`, `c`
+/// (`(t, f)`, `t` increasing): `f >= (f_a + f_b - (t_b - t_a)) / 2` on
+/// `[a, b]` and likewise on `[b, c]`; `f_b` on the left when `a` is `b`.
+#[inline(always)]
+fn closest_lower_bound(a: (f32, f32), b: (f32, f32), c: (f32, f32)) -> f32 {
+    let left = if b.0 > a.0 { 0.5 * (a.1 + b.1 - (b.0 - a.0)) } else { b.1 };
+    let right = 0.5 * (b.1 + c.1 - (c.0 - b.0));
+    left.min(right)
+}
+
 impl Closest {
     fn lower_bound(&self) -> f32 {
-        let (a, b, c) = (self.a, self.b, self.c);
-        let left = if b.0 > a.0 { 0.5 * (a.1 + b.1 - (b.0 - a.0)) } else { b.1 };
-        let right = 0.5 * (b.1 + c.1 - (c.0 - b.0));
-        left.min(right)
+        closest_lower_bound(self.a, self.b, self.c)
     }
 
     /// The next point to evaluate, in the larger side of the bracket.

@@ -503,14 +503,7 @@ impl Job<'_> {
     /// Supersamples the pixels of `tile` flagged in `mask`, replacing their
     /// colours in `color` (the band of the image that starts at pixel
     /// `base`); the other AOVs of the first pass are in `aovs`.
-    fn refine_tile(
-        &self,
-        tile: &Tile,
-        mask: &[bool],
-        color: &mut [Vec3],
-        base: usize,
-        (depth, normal, steps, position, material): Aovs<'_>,
-    ) -> RenderStats {
+    fn refine_tile(&self, tile: &Tile, mask: &[bool], color: &mut [Vec3], base: usize, aovs: Aovs<'_>) -> RenderStats {
         let mut shader = self.shader();
         let mut stats = RenderStats { tiles: 1, ..RenderStats::default() };
         let w = self.opts.width;
@@ -521,14 +514,7 @@ impl Job<'_> {
                     continue;
                 }
                 stats.supersampled_pixels += 1;
-                let centre = PixelSample {
-                    color: color[idx - base],
-                    depth: depth[idx],
-                    normal: normal[idx],
-                    steps: steps[idx],
-                    position: position[idx],
-                    albedo: material[idx],
-                };
+                let centre = frame_sample(color[idx - base], aovs, idx);
                 let s = self.grid_pixel(&mut shader, &mut stats, i, j, self.opts.spp, Some(&centre));
                 color[idx - base] = s.color;
             }
@@ -540,6 +526,18 @@ impl Job<'_> {
 
 /// The first pass's depth, normal, steps, position and material.
 type Aovs<'a> = (&'a [f32], &'a [Vec3], &'a [u32], &'a [Vec3], &'a [Vec3]);
+
+/// The sample of pixel `i` from its colour and the frame's other channels.
+fn frame_sample(color: Vec3, (depth, normal, steps, position, material): Aovs<'_>, i: usize) -> PixelSample {
+    PixelSample {
+        color,
+        depth: depth[i],
+        normal: normal[i],
+        steps: steps[i],
+        position: position[i],
+        albedo: material[i],
+    }
+}
 
 /// A band of rows of a [`Frame`]'s buffers, written by one task.
 struct FrameBand<'a> {
@@ -617,15 +615,8 @@ pub fn edge_mask(pixels: &[PixelSample], width: u32, height: u32) -> Vec<bool> {
 
 /// [`edge_mask`] of a frame's pixels.
 fn edge_mask_of(frame: &Frame) -> Vec<bool> {
-    let sample = |i: usize| PixelSample {
-        color: frame.color[i],
-        depth: frame.depth[i],
-        normal: frame.normal[i],
-        steps: frame.steps[i],
-        position: frame.position[i],
-        albedo: frame.material[i],
-    };
-    edge_mask_by(sample, frame.width, frame.height)
+    let aovs = (&frame.depth[..], &frame.normal[..], &frame.steps[..], &frame.position[..], &frame.material[..]);
+    edge_mask_by(|i| frame_sample(frame.color[i], aovs, i), frame.width, frame.height)
 }
 
 fn edge_mask_by(pixel: impl Fn(usize) -> PixelSample, width: u32, height: u32) -> Vec<bool> {

@@ -7,8 +7,18 @@ use spheretrace_core::glam::Vec3;
 use spheretrace_core::Shape;
 use spheretrace_render::march::REFINE_TOLERANCE;
 use spheretrace_render::{
-    builtin, builtin_names, render, render_geometry, Engine, Frame, MarchMode, RenderOptions, Scene,
+    builtin, builtin_names, render, render_geometry, Engine, Frame, MarchMode, RenderOptions, RenderStats, Scene,
 };
+
+/// Renders `scene` with the program engine, then the packet engine (which
+/// it leaves set).
+fn program_and_packet(scene: &mut Scene, opts: &RenderOptions) -> ((Frame, RenderStats), (Frame, RenderStats)) {
+    scene.settings.engine = Engine::Program;
+    let a = render(scene, opts, &|_, _| {}).unwrap();
+    scene.settings.engine = Engine::Packet;
+    let b = render(scene, opts, &|_, _| {}).unwrap();
+    (a, b)
+}
 
 fn go(scene: &Scene, engine: Engine) -> Frame {
     go_with(scene, engine, MarchMode::Hart)
@@ -86,10 +96,7 @@ fn packet_engine_gives_the_program_engines_image_exactly() {
         for spp in [1, 2] {
             let mut scene = builtin(name).unwrap();
             let opts = RenderOptions { width: 72, height: 40, spp, threads: Some(2), ..RenderOptions::default() };
-            scene.settings.engine = Engine::Program;
-            let (a, sa) = render(&scene, &opts, &|_, _| {}).unwrap();
-            scene.settings.engine = Engine::Packet;
-            let (b, sb) = render(&scene, &opts, &|_, _| {}).unwrap();
+            let ((a, sa), (b, sb)) = program_and_packet(&mut scene, &opts);
             assert!(frame_bits(&a) == frame_bits(&b), "{name}, spp {spp}: the packet engine's image differs");
             assert_eq!((sa.primary_rays, sa.primary_steps), (sb.primary_rays, sb.primary_steps), "{name}");
             // Depth and normals only, likewise.
@@ -181,10 +188,7 @@ fn packet_engine_matches_on_random_scenes() {
         scene.camera = Camera { eye, target: Vec3::new(rng.f(-0.5, 0.5), 0.0, 0.0), up: Vec3::Y, projection };
         let spp = if case % 4 == 1 { 3 } else { 1 };
         let opts = RenderOptions { width: 53, height: 37, spp, threads: Some(2), ..RenderOptions::default() };
-        scene.settings.engine = Engine::Program;
-        let (a, sa) = render(&scene, &opts, &|_, _| {}).unwrap();
-        scene.settings.engine = Engine::Packet;
-        let (b, sb) = render(&scene, &opts, &|_, _| {}).unwrap();
+        let ((a, sa), (b, sb)) = program_and_packet(&mut scene, &opts);
         assert!(frame_bits(&a) == frame_bits(&b), "case {case} ({n} objects): the packet engine's image differs");
         assert_eq!(sa.primary_steps, sb.primary_steps, "case {case}");
         assert!(b.depth.iter().any(|d| d.is_finite()), "case {case}: the view should see something");
