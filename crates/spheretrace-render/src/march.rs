@@ -471,7 +471,15 @@ impl<'a> Field<'a> {
                 }
                 self.active.sort_unstable();
             }
-            None => self.active.extend((0..data.children.len() as u32).filter(|&i| keep(i))),
+            None => {
+                for (i, c) in data.children.iter().enumerate() {
+                    let near =
+                        if fallback { meets(c.min, c.max) } else { child_meets_segment(c, pad, ray, &inv, t0, t1) };
+                    if near {
+                        self.active.push(i as u32);
+                    }
+                }
+            }
         }
     }
 
