@@ -102,6 +102,13 @@ impl<'a> PacketTracer<'a> {
         }
     }
 
+    /// Whether the current tile's frustum meets no object
+    /// ([`PacketTracer::tile_candidates`]): every ray through it misses
+    /// without an evaluation.
+    pub fn tile_meets_nothing(&self) -> bool {
+        !self.data.children.is_empty() && self.tile.is_empty()
+    }
+
     /// Field evaluations (points, one per live lane) so far.
     pub fn evaluations(&self) -> u64 {
         self.evaluations

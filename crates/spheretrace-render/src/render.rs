@@ -422,6 +422,12 @@ impl Job<'_> {
                 let (x0, y0) = (tile.x0 + sx, tile.y0 + sy);
                 let (x1, y1) = ((x0 + PACKET_TILE).min(tile.x0 + tile.w), (y0 + PACKET_TILE).min(tile.y0 + tile.h));
                 tracer.tile_candidates(&self.camera, (x0 as f32, y0 as f32), (x1 as f32, y1 as f32), pad);
+                if self.geometry && tracer.tile_meets_nothing() {
+                    // Every ray misses without a step, and an unshaded miss
+                    // is `MISS`, which `out` already holds.
+                    stats.primary_rays += ((x1 - x0) * (y1 - y0)) as u64 * samples.len() as u64;
+                    continue;
+                }
                 for &((fx, fy), shaded, aov) in &samples {
                     let shade = shaded && !self.geometry;
                     rays.clear();
