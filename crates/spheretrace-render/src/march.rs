@@ -139,6 +139,15 @@ pub(crate) struct Child {
     pub bound: ChildBound,
 }
 
+/// `Shape::gradient_central` of the field `f`: the same formula.
+#[inline(always)]
+fn central_difference(f: impl Fn(Vec3) -> f32, p: Vec3, delta: f32) -> Vec3 {
+    let dx = Vec3::new(delta, 0.0, 0.0);
+    let dy = Vec3::new(0.0, delta, 0.0);
+    let dz = Vec3::new(0.0, 0.0, delta);
+    Vec3::new(f(p + dx) - f(p - dx), f(p + dy) - f(p - dy), f(p + dz) - f(p - dz)) / (2.0 * delta)
+}
+
 /// The interval bound of a child used to cull it along rays.
 #[derive(Clone, Debug)]
 pub(crate) enum ChildBound {
@@ -541,7 +550,16 @@ impl<'a> Field<'a> {
                 self.evaluations += 6;
                 let g = match winner {
                     u32::MAX => self.data.shape.gradient(p, delta),
-                    w => self.data.children[w as usize].shape.gradient(p, delta),
+                    w => {
+                        let c = &self.data.children[w as usize];
+                        match &c.bound {
+                            // What `Shape::gradient` computes for a
+                            // translated primitive (identity matrices
+                            // change nothing), without the tree walk.
+                            ChildBound::Translated(o, prim) => central_difference(|q| prim.distance(q), p + *o, delta),
+                            _ => c.shape.gradient(p, delta),
+                        }
+                    }
                 };
                 g.normalize_or_zero()
             }
