@@ -300,15 +300,7 @@ impl Job<'_> {
             .map(|(band, mut out)| {
                 let mut stats = RenderStats::default();
                 for tile in band_tiles(band as u32, w, h) {
-                    let (px, st) = self.render_tile(&tile, first_spp);
-                    stats.add(&st);
-                    for y in 0..tile.h {
-                        let src = (y * tile.w) as usize;
-                        let dst = (y * w + tile.x0) as usize;
-                        for (k, s) in px[src..src + tile.w as usize].iter().enumerate() {
-                            out.put(dst + k, s, !self.geometry);
-                        }
-                    }
+                    stats.add(&self.render_tile(&tile, first_spp, &mut out));
                     tick();
                 }
                 stats
@@ -347,13 +339,13 @@ impl Job<'_> {
 
     /// Renders every pixel of `tile` with an `spp × spp` grid; returns the
     /// samples row-major within the tile.
-    fn render_tile(&self, tile: &Tile, spp: u32) -> (Vec<PixelSample>, RenderStats) {
+    fn render_tile(&self, tile: &Tile, spp: u32, out: &mut FrameBand<'_>) -> RenderStats {
         if self.packets {
-            return self.render_tile_packets(tile, spp);
+            return self.render_tile_packets(tile, spp, out);
         }
         let mut shader = self.shader();
         let mut stats = RenderStats { tiles: 1, ..RenderStats::default() };
-        let mut out = Vec::with_capacity((tile.w * tile.h) as usize);
+        let w = self.opts.width;
         for j in tile.y0..tile.y0 + tile.h {
             for i in tile.x0..tile.x0 + tile.w {
                 let sample = if spp == 1 {
@@ -366,18 +358,18 @@ impl Job<'_> {
                     stats.supersampled_pixels += 1;
                     self.grid_pixel(&mut shader, &mut stats, i, j, spp, None)
                 };
-                out.push(sample);
+                out.put(((j - tile.y0) * w + i) as usize, &sample, !self.geometry);
             }
         }
         stats.evaluations = shader.evaluations();
-        (out, stats)
+        stats
     }
 
     /// [`Job::render_tile`] with the packet marcher: [`PACKET_TILE`]²
     /// sub-tiles, each with its own candidate objects, traced a row of up
     /// to eight rays at a time for each sample position of the grid; the
     /// samples are then shaded one by one.
-    fn render_tile_packets(&self, tile: &Tile, spp: u32) -> (Vec<PixelSample>, RenderStats) {
+    fn render_tile_packets(&self, tile: &Tile, spp: u32, out: &mut FrameBand<'_>) -> RenderStats {
         let mut shader = self.shader();
         let mut tracer = PacketTracer::new(&self.prepared);
         let mut stats = RenderStats { tiles: 1, ..RenderStats::default() };
@@ -396,8 +388,10 @@ impl Job<'_> {
         };
         let pad = params.pad(far.min(params.max_distance) * 1.001);
         let (tw, th) = (tile.w as usize, tile.h as usize);
-        let mut out = vec![MISS; tw * th];
-        let mut sums = vec![Vec3::ZERO; tw * th];
+        // The band's index of the tile's pixel (i, j).
+        let w = self.opts.width as usize;
+        let at = |i: u32, j: u32| (j - tile.y0) as usize * w + i as usize;
+        let mut sums = vec![Vec3::ZERO; if self.geometry { 0 } else { tw * th }];
         // Sample positions within the pixel: (offset, shaded, gives the
         // AOVs). Even grids trace an extra, unshaded centre probe.
         let inv = 1.0 / spp as f32;
@@ -424,8 +418,13 @@ impl Job<'_> {
                 tracer.tile_candidates(&self.camera, (x0 as f32, y0 as f32), (x1 as f32, y1 as f32), pad);
                 if self.geometry && tracer.tile_meets_nothing() {
                     // Every ray misses without a step, and an unshaded miss
-                    // is `MISS`, which `out` already holds.
+                    // is `MISS`.
                     stats.primary_rays += ((x1 - x0) * (y1 - y0)) as u64 * samples.len() as u64;
+                    for j in y0..y1 {
+                        for i in x0..x1 {
+                            out.put(at(i, j), &MISS, false);
+                        }
+                    }
                     continue;
                 }
                 for &((fx, fy), shaded, aov) in &samples {
@@ -440,25 +439,27 @@ impl Job<'_> {
                         let s = shader.finish(ray, m, shade, self.geometry);
                         stats.primary_rays += 1;
                         stats.primary_steps += s.steps as u64;
-                        let (j, i) = (y0 as usize + k / row, x0 as usize + k % row);
-                        let idx = (j - tile.y0 as usize) * tw + i - tile.x0 as usize;
-                        if shaded {
-                            sums[idx] += s.color;
+                        let (j, i) = (y0 + (k / row) as u32, x0 + (k % row) as u32);
+                        if shade {
+                            sums[(j - tile.y0) as usize * tw + (i - tile.x0) as usize] += s.color;
                         }
                         if aov {
-                            out[idx] = s;
+                            out.put(at(i, j), &s, !self.geometry);
                         }
                     }
                 }
             }
         }
-        let scale = inv * inv;
-        for (o, s) in out.iter_mut().zip(&sums) {
-            o.color = *s * scale;
+        if !self.geometry {
+            let scale = inv * inv;
+            for (k, s) in sums.iter().enumerate() {
+                let (i, j) = (tile.x0 + (k % tw) as u32, tile.y0 + (k / tw) as u32);
+                out.color[at(i, j)] = *s * scale;
+            }
         }
         shader.count(tracer.evaluations());
         stats.evaluations = shader.evaluations();
-        (out, stats)
+        stats
     }
 
     /// The grid-averaged sample of pixel `(i, j)`. `centre`, when given, is
