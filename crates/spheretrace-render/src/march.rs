@@ -556,7 +556,15 @@ impl<'a> Field<'a> {
                             // What `Shape::gradient` computes for a
                             // translated primitive (identity matrices
                             // change nothing), without the tree walk.
-                            ChildBound::Translated(o, prim) => central_difference(|q| prim.distance(q), p + *o, delta),
+                            ChildBound::Translated(o, prim) => {
+                                let q = p + *o;
+                                // The match outside the six evaluations.
+                                match prim {
+                                    Primitive::Sphere(s) => central_difference(|x| s.distance(x), q, delta),
+                                    Primitive::Cuboid(b) => central_difference(|x| b.distance(x), q, delta),
+                                    _ => central_difference(|x| prim.distance(x), q, delta),
+                                }
+                            }
                             _ => c.shape.gradient(p, delta),
                         }
                     }
