@@ -667,34 +667,36 @@ fn segment_in_box(min: Vec3A, max: Vec3A, pad: f32, ray: &Ray, inv: &[f32; 3], t
 /// of a step (see [`Field::restrict_to_segment`]).
 #[inline(always)]
 pub(crate) fn child_meets_segment(c: &Child, pad: f32, ray: &Ray, inv: &[f32; 3], t0: f32, t1: f32) -> bool {
-    match segment_in_box(c.min, c.max, pad, ray, inv, t0, t1) {
-        Some(_) if matches!(c.bound, ChildBound::Box) => true,
-        Some((a, b)) => child_meets_span(c, pad, ray, a, b),
-        None => false,
-    }
-}
-
-/// The interval part of [`child_meets_segment`], on `ray(a..=b)`, for a
-/// child whose bound is not [`ChildBound::Box`].
-#[inline(never)]
-fn child_meets_span(c: &Child, pad: f32, ray: &Ray, a: f32, b: f32) -> bool {
-    let (p, q) = (ray.at(a), ray.at(b));
-    let (min, max) = (p.min(q), p.max(q));
+    let Some((a, b)) = segment_in_box(c.min, c.max, pad, ray, inv, t0, t1) else {
+        return false;
+    };
+    let span = || {
+        let (p, q) = (ray.at(a), ray.at(b));
+        (p.min(q), p.max(q))
+    };
     let lo = match &c.bound {
-        ChildBound::Box => f32::NEG_INFINITY,
+        ChildBound::Box => return true,
         // `Shape::interval`'s rule for these, inline: the primitive at the
         // box point nearest its centre.
         ChildBound::Translated(o, prim) => {
+            let (min, max) = span();
             let near = Vec3::ZERO.clamp(min + *o, max + *o).abs();
             match prim {
-                Primitive::Sphere(s) => near.length() - s.radius,
+                Primitive::Sphere(s) => s.distance(near),
+                Primitive::Cuboid(b) => b.distance(near),
                 _ => prim.distance(near),
             }
         }
-        ChildBound::Tree => c.shape.interval(min, max).0,
+        ChildBound::Tree => tree_bound(&c.shape, span()),
     };
     // Slack for the rounding of the bound.
     lo * c.inv_lipschitz < pad * (1.0 + 1e-4) + 1e-6
+}
+
+/// The lower end of [`Shape::interval`] over `[min, max]`, out of line.
+#[inline(never)]
+fn tree_bound(shape: &Shape, (min, max): (Vec3, Vec3)) -> f32 {
+    shape.interval(min, max).0
 }
 
 /// What to do when the ray starts inside a solid.
