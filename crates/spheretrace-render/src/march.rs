@@ -492,6 +492,13 @@ impl<'a> Field<'a> {
         }
     }
 
+    /// The children [`Field::distance`] looks at under the current
+    /// restriction, in child order; `None` when it looks at all of them
+    /// (no restriction, or its fallback to the hierarchy).
+    pub(crate) fn restriction(&self) -> Option<&[u32]> {
+        (self.culling && self.restricted).then_some(&self.active[..])
+    }
+
     /// Whether the current restriction left no object at all: the segment
     /// meets nothing.
     pub fn restricted_to_nothing(&self) -> bool {

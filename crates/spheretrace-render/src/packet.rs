@@ -45,8 +45,10 @@ use glam::Vec3A;
 use spheretrace_core::program::{Backend, Evaluator, LANES};
 
 use crate::camera::{Ray, RayGenerator};
+use crate::march::Field;
 use crate::march::{child_meets_segment, is_plain_step, March, MarchParams, Next, Plain, PreparedField, Tracer};
 use crate::scene::Epsilon;
+use crate::shade::{soft_shadow_start, ShadowRay, SoftShadow};
 
 /// A candidate of the current packet: a child and the lanes it matters to
 /// (`u32::MAX` in the lanes whose live ray needs it, 0 elsewhere: masks
@@ -77,6 +79,8 @@ pub struct PacketTracer<'a> {
     /// that hit.
     needed: Vec<u64>,
     hits: Vec<u32>,
+    /// Scratch of [`PacketTracer::soft_shadows`]: the rays' restrictions.
+    shadow_lists: Vec<u32>,
     evaluations: u64,
 }
 
@@ -98,6 +102,7 @@ impl<'a> PacketTracer<'a> {
             slots: Vec::new(),
             needed: Vec::new(),
             hits: Vec::new(),
+            shadow_lists: Vec::new(),
             evaluations: 0,
         }
     }
@@ -178,6 +183,177 @@ impl<'a> PacketTracer<'a> {
             _ => trace_impl(self, rays, params, out),
         }
     }
+}
+
+impl PacketTracer<'_> {
+    /// The soft-shadow visibilities of `rays` (shadow ray and factor `k`),
+    /// eight at a time with SIMD evaluations: the values of
+    /// [`soft_shadow`](crate::shade::soft_shadow) bit for bit (the same
+    /// segment and restriction, from `field`, the same culling rule lane by
+    /// lane and the same state machine). Replaces `out`. Shadow rays whose
+    /// restriction falls back to the whole hierarchy are traced one at a
+    /// time.
+    pub(crate) fn soft_shadows(
+        &mut self,
+        field: &mut Field<'_>,
+        rays: &[(ShadowRay, f32)],
+        improved: bool,
+        out: &mut Vec<f32>,
+    ) {
+        match self.backend {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as in `trace`.
+            Backend::Avx2 => unsafe { soft_shadows_avx2(self, field, rays, improved, out) },
+            _ => soft_shadows_impl(self, field, rays, improved, out),
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn soft_shadows_avx2(
+    pt: &mut PacketTracer<'_>,
+    field: &mut Field<'_>,
+    rays: &[(ShadowRay, f32)],
+    improved: bool,
+    out: &mut Vec<f32>,
+) {
+    soft_shadows_impl(pt, field, rays, improved, out)
+}
+
+#[inline(always)]
+fn soft_shadows_impl(
+    pt: &mut PacketTracer<'_>,
+    field: &mut Field<'_>,
+    rays: &[(ShadowRay, f32)],
+    improved: bool,
+    out: &mut Vec<f32>,
+) {
+    out.clear();
+    out.resize(rays.len(), 1.0);
+    let culling = !pt.data.children.is_empty();
+    // The primary rays' candidates are kept for the tile's next pass.
+    let saved = (
+        std::mem::take(&mut pt.tile),
+        std::mem::take(&mut pt.packet),
+        std::mem::take(&mut pt.slots),
+        std::mem::take(&mut pt.masks),
+    );
+
+    // Each ray's segment and restriction, as `soft_shadow` finds them; the
+    // lists go to `shadow_lists`, a range of it per queued ray.
+    pt.queue.clear();
+    pt.segments.clear();
+    let mut lists = std::mem::take(&mut pt.shadow_lists);
+    lists.clear();
+    let mut ranges = Vec::with_capacity(rays.len());
+    for (r, (sray, k)) in rays.iter().enumerate() {
+        let Some((t, t1)) = soft_shadow_start(field, sray, *k) else {
+            pt.segments.push((0.0, 0.0, 0.0, 0.0));
+            ranges.push(0..0);
+            continue;
+        };
+        pt.segments.push((t, t1, 0.0, 0.0));
+        match field.restriction() {
+            Some(list) => {
+                let start = lists.len();
+                lists.extend_from_slice(list);
+                ranges.push(start..lists.len());
+                pt.queue.push(r as u32);
+            }
+            None if culling => {
+                // The hierarchy's nearest-first search: one at a time.
+                ranges.push(0..0);
+                let mut m = SoftShadow::new(t);
+                out[r] = loop {
+                    let h = field.distance(sray.ray.at(m.t));
+                    if let Some(v) = m.feed(h, sray, *k, improved, t1) {
+                        break v;
+                    }
+                };
+            }
+            None => {
+                ranges.push(0..0);
+                pt.queue.push(r as u32);
+            }
+        }
+        field.unrestrict();
+    }
+    // The candidates: every child some ray's list holds, in child order,
+    // and per ray its bits over them.
+    pt.tile.extend_from_slice(&lists);
+    pt.tile.sort_unstable();
+    pt.tile.dedup();
+    let nt = pt.tile.len();
+    let words = nt.div_ceil(64).max(1);
+    pt.masks.resize(rays.len() * words, 0);
+    for &r in &pt.queue {
+        for &c in &lists[ranges[r as usize].clone()] {
+            let k = pt.tile.binary_search(&c).expect("in the union");
+            pt.masks[r as usize * words + k / 64] |= 1 << (k % 64);
+        }
+    }
+    for (k, &c) in pt.tile.iter().enumerate() {
+        pt.packet.push(Candidate { child: c, lanes: [0; LANES] });
+        pt.slots.push(k as u32);
+    }
+    pt.shadow_lists = lists;
+
+    let mut lane_ray = [NONE; LANES];
+    let mut marches = [SoftShadow::new(0.0); LANES];
+    let mut ends = [0.0; LANES];
+    let (mut ox, mut oy, mut oz, mut dx, mut dy, mut dz) =
+        ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    let mut next_in_queue = 0;
+    let mut live = 0u8;
+    loop {
+        let mut changed = false;
+        for l in 0..LANES {
+            if live & (1 << l) != 0 || next_in_queue >= pt.queue.len() {
+                continue;
+            }
+            let r = pt.queue[next_in_queue];
+            next_in_queue += 1;
+            let ray = &rays[r as usize].0.ray;
+            let (t, t1, _, _) = pt.segments[r as usize];
+            (marches[l], ends[l]) = (SoftShadow::new(t), t1);
+            (ox[l], oy[l], oz[l]) = (ray.origin.x, ray.origin.y, ray.origin.z);
+            (dx[l], dy[l], dz[l]) = (ray.dir.x, ray.dir.y, ray.dir.z);
+            lane_ray[l] = r;
+            live |= 1 << l;
+            changed = true;
+        }
+        if live == 0 {
+            break;
+        }
+        if changed && culling {
+            set_lanes(pt, &lane_ray, live, words);
+        }
+        let mut p = [[0.0; LANES]; 3];
+        for l in 0..LANES {
+            let t = marches[l].t;
+            p[0][l] = ox[l] + dx[l] * t;
+            p[1][l] = oy[l] + dy[l] * t;
+            p[2][l] = oz[l] + dz[l] * t;
+        }
+        pt.evaluations += live.count_ones() as u64;
+        let (h, _) = eval_packet(pt, &p);
+        let mut rest = live;
+        while rest != 0 {
+            let l = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            let (sray, k) = &rays[lane_ray[l] as usize];
+            if let Some(v) = marches[l].feed(h[l], sray, *k, improved, ends[l]) {
+                out[lane_ray[l] as usize] = v;
+                live &= !(1 << l);
+                lane_ray[l] = NONE;
+                for c in pt.packet.iter_mut() {
+                    c.lanes[l] = 0;
+                }
+            }
+        }
+    }
+    (pt.tile, pt.packet, pt.slots, pt.masks) = saved;
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -24,12 +24,12 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use glam::Vec3;
 use rayon::prelude::*;
 
-use crate::camera::RayGenerator;
+use crate::camera::{Ray, RayGenerator};
 use crate::frame::Frame;
-use crate::march::{Field, PreparedField};
+use crate::march::{Field, March, PreparedField};
 use crate::packet::PacketTracer;
-use crate::scene::{Engine, Epsilon, NormalMethod, Scene, Settings};
-use crate::shade::{PixelSample, PreparedLight, Shader};
+use crate::scene::{Engine, Epsilon, NormalMethod, Scene, Settings, ShadowMode};
+use crate::shade::{visibility, PixelSample, PreparedLight, Shader, ShadowRay, Surface};
 
 /// Tiles are `TILE_SIZE × TILE_SIZE` pixels (smaller at the right and
 /// bottom edges).
@@ -411,6 +411,7 @@ impl Job<'_> {
         }
         let mut rays = Vec::with_capacity((PACKET_TILE * PACKET_TILE) as usize);
         let mut marches = Vec::with_capacity(rays.capacity());
+        let mut shadows = PacketShadows::default();
         for sy in (0..tile.h).step_by(PACKET_TILE as usize) {
             for sx in (0..tile.w).step_by(PACKET_TILE as usize) {
                 let (x0, y0) = (tile.x0 + sx, tile.y0 + sy);
@@ -434,9 +435,16 @@ impl Job<'_> {
                         rays.extend((x0..x1).map(|i| self.camera.ray(i as f32 + fx, j as f32 + fy)));
                     }
                     tracer.trace(&rays, &params, &mut marches);
+                    if shade {
+                        shadows.trace(&mut shader, &mut tracer, &rays, &marches);
+                    }
                     let row = (x1 - x0) as usize;
                     for (k, (ray, m)) in rays.iter().zip(&marches).enumerate() {
-                        let s = shader.finish(ray, m, shade, self.geometry);
+                        let s = if shade {
+                            shader.sample(ray, m, shadows.surfaces[k].as_ref(), true, Some(shadows.of(k)))
+                        } else {
+                            shader.finish(ray, m, false, self.geometry)
+                        };
                         stats.primary_rays += 1;
                         stats.primary_steps += s.steps as u64;
                         let (j, i) = (y0 + (k / row) as u32, x0 + (k % row) as u32);
@@ -528,6 +536,67 @@ impl Job<'_> {
         }
         stats.evaluations = shader.evaluations();
         stats
+    }
+}
+
+/// The surfaces of a packet's hits and the visibilities of their lights,
+/// the soft shadows traced in packets ([`PacketTracer::soft_shadows`]),
+/// the others one at a time, for [`Shader::sample`].
+#[derive(Default)]
+struct PacketShadows {
+    surfaces: Vec<Option<Surface>>,
+    /// Per ray, its range of `vis`.
+    ranges: Vec<(usize, usize)>,
+    vis: Vec<f32>,
+    /// Scratch: one surface's shadow rays; the soft ones of the packet and
+    /// where their visibilities go.
+    lights: Vec<(ShadowRay, Option<f32>)>,
+    soft: Vec<(ShadowRay, f32)>,
+    slots: Vec<usize>,
+    soft_vis: Vec<f32>,
+}
+
+impl PacketShadows {
+    fn trace(&mut self, shader: &mut Shader<'_>, tracer: &mut PacketTracer<'_>, rays: &[Ray], marches: &[March]) {
+        let mode = shader.settings().shadows;
+        let soft = matches!(mode, ShadowMode::SoftClassic | ShadowMode::SoftImproved);
+        self.surfaces.clear();
+        self.ranges.clear();
+        self.vis.clear();
+        self.soft.clear();
+        self.slots.clear();
+        for (ray, m) in rays.iter().zip(marches) {
+            let s = shader.surface_of(ray, m, false);
+            let start = self.vis.len();
+            if let Some(s) = &s {
+                self.lights.clear();
+                shader.shadow_rays(ray, s, &mut self.lights);
+                for &(sray, k) in &self.lights {
+                    match k {
+                        Some(k) if soft => {
+                            self.slots.push(self.vis.len());
+                            self.soft.push((sray, k));
+                            self.vis.push(f32::NAN);
+                        }
+                        _ => self.vis.push(visibility(shader.field(), &sray, mode, k)),
+                    }
+                }
+            }
+            self.surfaces.push(s);
+            self.ranges.push((start, self.vis.len()));
+        }
+        if !self.soft.is_empty() {
+            tracer.soft_shadows(shader.field(), &self.soft, mode == ShadowMode::SoftImproved, &mut self.soft_vis);
+            for (&slot, &v) in self.slots.iter().zip(&self.soft_vis) {
+                self.vis[slot] = v;
+            }
+        }
+    }
+
+    /// The visibilities of ray `k`'s lights.
+    fn of(&self, k: usize) -> &[f32] {
+        let (a, b) = self.ranges[k];
+        &self.vis[a..b]
     }
 }
 

@@ -171,59 +171,86 @@ fn hard_shadow_segment(field: &mut Field<'_>, sray: &ShadowRay, mut t: f32, t1: 
 /// Soft shadow, classic (`improved = false`) or improved form; see the
 /// module docs.
 pub fn soft_shadow(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bool) -> f32 {
-    // The penumbra test k·h/t < 1 can only fire within t/k of the surface.
-    // Where the ray leaves the box at t_exit, that is t_exit/k: pad the box
-    // by as much and stop there. (Farther out, h grows with the distance to
-    // the box as fast as t/k does, except for rays grazing a box face.)
-    let Some((_, t_exit)) = shadow_interval(field, sray, 0.0) else {
+    let Some((t, t1)) = soft_shadow_start(field, sray, k) else {
         return 1.0;
     };
-    let pad = (t_exit / k).min(1e6);
-    let Some((t, t1)) = shadow_interval(field, sray, pad) else {
-        return 1.0;
+    let mut m = SoftShadow::new(t);
+    let v = loop {
+        let h = field.distance(sray.ray.at(m.t));
+        if let Some(v) = m.feed(h, sray, k, improved, t1) {
+            break v;
+        }
     };
-    field.restrict_to_segment(&sray.ray, t, t1, (t1 / k).min(1e6));
-    if field.restricted_to_nothing() {
-        field.unrestrict();
-        return 1.0;
-    }
-    let v = soft_shadow_segment(field, sray, k, improved, t, t1);
     field.unrestrict();
     v
 }
 
-fn soft_shadow_segment(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bool, mut t: f32, t1: f32) -> f32 {
-    let mut res = 1.0f32;
-    let mut ph = f32::INFINITY;
-    for _ in 0..sray.max_steps {
-        let h = field.distance(sray.ray.at(t));
+/// The segment `[t, t1]` a soft shadow marches, with `field` restricted to
+/// the objects that can matter there; `None` (and no restriction) when the
+/// light is fully visible without a step.
+pub(crate) fn soft_shadow_start(field: &mut Field<'_>, sray: &ShadowRay, k: f32) -> Option<(f32, f32)> {
+    // The penumbra test k·h/t < 1 can only fire within t/k of the surface.
+    // Where the ray leaves the box at t_exit, that is t_exit/k: pad the box
+    // by as much and stop there. (Farther out, h grows with the distance to
+    // the box as fast as t/k does, except for rays grazing a box face.)
+    let (_, t_exit) = shadow_interval(field, sray, 0.0)?;
+    let pad = (t_exit / k).min(1e6);
+    let (t, t1) = shadow_interval(field, sray, pad)?;
+    if sray.max_steps == 0 {
+        return None;
+    }
+    field.restrict_to_segment(&sray.ray, t, t1, (t1 / k).min(1e6));
+    if field.restricted_to_nothing() {
+        field.unrestrict();
+        return None;
+    }
+    Some((t, t1))
+}
+
+/// The march of a soft shadow as a state machine: the field is wanted at
+/// `ray(t)`, and [`SoftShadow::feed`] takes it and returns the visibility
+/// once the march is over.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SoftShadow {
+    pub t: f32,
+    res: f32,
+    ph: f32,
+    steps: u32,
+}
+
+impl SoftShadow {
+    pub(crate) fn new(t: f32) -> SoftShadow {
+        SoftShadow { t, res: 1.0, ph: f32::INFINITY, steps: 0 }
+    }
+
+    /// Takes the field value `h` at `ray(t)`.
+    #[inline]
+    pub(crate) fn feed(&mut self, h: f32, sray: &ShadowRay, k: f32, improved: bool, t1: f32) -> Option<f32> {
+        let t = self.t;
         if h < sray.threshold {
-            return 0.0;
+            return Some(0.0);
         }
         if improved {
-            let y = if ph.is_finite() { h * h / (2.0 * ph) } else { 0.0 };
+            let y = if self.ph.is_finite() { h * h / (2.0 * self.ph) } else { 0.0 };
             let d = (h * h - y * y).max(0.0).sqrt();
             let ty = t - y;
             if ty > 0.0 {
-                res = res.min(k * d / ty);
+                self.res = self.res.min(k * d / ty);
             }
         } else if t > 0.0 {
-            res = res.min(k * h / t);
+            self.res = self.res.min(k * h / t);
         }
-        if res < 1e-3 {
-            return 0.0;
+        if self.res < 1e-3 {
+            return Some(0.0);
         }
-        ph = h;
-        t += h;
-        if t > t1 {
-            break;
+        self.ph = h;
+        self.t = t + h;
+        self.steps += 1;
+        if self.t > t1 || self.steps >= sray.max_steps {
+            let res = self.res.clamp(0.0, 1.0);
+            return Some(if improved { res * res * (3.0 - 2.0 * res) } else { res });
         }
-    }
-    let res = res.clamp(0.0, 1.0);
-    if improved {
-        res * res * (3.0 - 2.0 * res)
-    } else {
-        res
+        None
     }
 }
 
@@ -298,7 +325,7 @@ pub struct PixelSample {
 
 /// A surface point found by a march.
 #[derive(Clone, Copy, Debug)]
-struct Surface {
+pub(crate) struct Surface {
     t: f32,
     position: Vec3,
     normal: Vec3,
@@ -356,7 +383,37 @@ impl<'a> Shader<'a> {
     /// the single-ray code, so the sample is the one [`Shader::primary`]
     /// (or [`Shader::probe`]) gives.
     pub(crate) fn finish(&mut self, ray: &Ray, m: &March, shade: bool, geometry: bool) -> PixelSample {
+        let s = self.surface_of(ray, m, geometry);
+        self.sample(ray, m, s.as_ref(), shade, None)
+    }
+
+    /// The surface point, normal and material (unless `geometry`) where
+    /// the march `m` of `ray` hit; `None` for a miss.
+    pub(crate) fn surface_of(&mut self, ray: &Ray, m: &March, geometry: bool) -> Option<Surface> {
         if !m.is_hit() {
+            return None;
+        }
+        let position = ray.at(m.t);
+        let (mut normal, material) = self.field.surface(position, self.settings.normal, !geometry, m.winner);
+        if normal == Vec3::ZERO {
+            normal = -ray.dir;
+        }
+        let material = if geometry { Material { color: Vec3::ZERO, ..material } } else { material };
+        Some(Surface { t: m.t, position, normal, material })
+    }
+
+    /// The pixel sample of `ray` from its march `m` and surface `s`
+    /// ([`Shader::surface_of`]), shaded when `shade`, with the primary
+    /// hit's light visibilities `vis` when they were traced elsewhere.
+    pub(crate) fn sample(
+        &mut self,
+        ray: &Ray,
+        m: &March,
+        s: Option<&Surface>,
+        shade: bool,
+        vis: Option<&[f32]>,
+    ) -> PixelSample {
+        let Some(s) = s else {
             let color = if shade { background(&self.settings.background, ray.dir) } else { Vec3::ZERO };
             return PixelSample {
                 color,
@@ -366,16 +423,16 @@ impl<'a> Shader<'a> {
                 position: Vec3::INFINITY,
                 albedo: Vec3::ZERO,
             };
+        };
+        let color = if shade { self.shade(ray, s, self.footprint, self.settings.max_bounces, vis) } else { Vec3::ZERO };
+        PixelSample {
+            color,
+            depth: m.t,
+            normal: s.normal,
+            steps: m.steps,
+            position: s.position,
+            albedo: s.material.color,
         }
-        let position = ray.at(m.t);
-        let (mut normal, material) = self.field.surface(position, self.settings.normal, !geometry, m.winner);
-        if normal == Vec3::ZERO {
-            normal = -ray.dir;
-        }
-        let albedo = if geometry { Vec3::ZERO } else { material.color };
-        let s = Surface { t: m.t, position, normal, material };
-        let color = if shade { self.shade(ray, &s, self.footprint, self.settings.max_bounces) } else { Vec3::ZERO };
-        PixelSample { color, depth: m.t, normal, steps: m.steps, position, albedo }
     }
 
     /// Traces and shades a primary ray, with its AOVs.
@@ -417,14 +474,69 @@ impl<'a> Shader<'a> {
         (m, Some(Surface { t: m.t, position, normal, material }))
     }
 
+    /// The unshadowed Blinn-Phong term of `light` at surface `s` seen
+    /// along `ray`, and the shadow ray that decides how much of it arrives;
+    /// `None` when the light adds nothing there.
+    fn light_at(&self, light: &PreparedLight, ray: &Ray, s: &Surface) -> Option<(Vec3, ShadowRay)> {
+        let bias = shadow_bias(s.t);
+        let origin = s.position + bias * s.normal;
+        let (to_light, t_max, radiance) = match light.kind {
+            LightKind::Point { position, falloff } => {
+                let v = position - origin;
+                let dist = v.length();
+                if dist == 0.0 {
+                    return None;
+                }
+                let r = if falloff { light.radiance / (dist * dist) } else { light.radiance };
+                (v / dist, dist, r)
+            }
+            LightKind::Directional { to_light } => (to_light, f32::INFINITY, light.radiance),
+        };
+        let direct = blinn_phong(&s.material, s.normal, to_light, -ray.dir, radiance);
+        if direct == Vec3::ZERO {
+            return None;
+        }
+        let sray = ShadowRay {
+            ray: Ray { origin, dir: to_light },
+            t_max: t_max.min(self.settings.max_distance),
+            max_steps: self.settings.shadow_steps,
+            threshold: 0.5 * bias,
+        };
+        Some((direct, sray))
+    }
+
+    /// The shadow rays [`Shader::shade`] traces for the lights at surface
+    /// `s` (not those of its reflections), with each light's soft-shadow
+    /// factor, in light order.
+    pub(crate) fn shadow_rays(&self, ray: &Ray, s: &Surface, out: &mut Vec<(ShadowRay, Option<f32>)>) {
+        for light in self.lights {
+            if let Some((_, sray)) = self.light_at(light, ray, s) {
+                out.push((sray, light.k));
+            }
+        }
+    }
+
+    /// The scene's settings.
+    pub(crate) fn settings(&self) -> &'a Settings {
+        self.settings
+    }
+
+    /// The field, for tracing shadow rays elsewhere.
+    pub(crate) fn field(&mut self) -> &mut Field<'a> {
+        &mut self.field
+    }
+
     /// The colour leaving surface `s` toward the origin of `ray`.
-    fn shade(&mut self, ray: &Ray, s: &Surface, footprint: Footprint, bounces: u32) -> Vec3 {
+    ///
+    /// `vis`, when given, holds the visibilities of the lights that
+    /// [`Shader::light_at`] finds lighting `s`, in light order (traced
+    /// elsewhere, see [`Shader::shadow_rays`]); otherwise they are traced
+    /// here.
+    fn shade(&mut self, ray: &Ray, s: &Surface, footprint: Footprint, bounces: u32, vis: Option<&[f32]>) -> Vec3 {
         let settings = self.settings;
         let m = &s.material;
         let (p, n) = (s.position, s.normal);
-        let to_eye = -ray.dir;
         let bias = shadow_bias(s.t);
-        let origin = p + bias * n;
 
         let ao = match &settings.ao {
             Some(ao) => ambient_occlusion(&mut self.field, p, n, ao),
@@ -432,30 +544,16 @@ impl<'a> Shader<'a> {
         };
         let mut color = settings.ambient * m.ambient * m.color * ao;
 
+        let mut lit = 0;
         for light in self.lights {
-            let (to_light, t_max, radiance) = match light.kind {
-                LightKind::Point { position, falloff } => {
-                    let v = position - origin;
-                    let dist = v.length();
-                    if dist == 0.0 {
-                        continue;
-                    }
-                    let r = if falloff { light.radiance / (dist * dist) } else { light.radiance };
-                    (v / dist, dist, r)
-                }
-                LightKind::Directional { to_light } => (to_light, f32::INFINITY, light.radiance),
-            };
-            let direct = blinn_phong(m, n, to_light, to_eye, radiance);
-            if direct == Vec3::ZERO {
+            let Some((direct, sray)) = self.light_at(light, ray, s) else {
                 continue;
-            }
-            let sray = ShadowRay {
-                ray: Ray { origin, dir: to_light },
-                t_max: t_max.min(settings.max_distance),
-                max_steps: settings.shadow_steps,
-                threshold: 0.5 * bias,
             };
-            let v = visibility(&mut self.field, &sray, settings.shadows, light.k);
+            let v = match vis {
+                Some(v) => v[lit],
+                None => visibility(&mut self.field, &sray, settings.shadows, light.k),
+            };
+            lit += 1;
             color += v * direct;
         }
 
@@ -469,7 +567,7 @@ impl<'a> Shader<'a> {
             let bounced = Ray { origin: p + bias.max(2.0 * eps) * n, dir };
             let (_, hit) = self.intersect(&bounced, fp);
             let reflected = match hit {
-                Some(h) => self.shade(&bounced, &h, fp, bounces - 1),
+                Some(h) => self.shade(&bounced, &h, fp, bounces - 1, None),
                 None => background(&settings.background, dir),
             };
             color = color * (1.0 - r) + reflected * r;
