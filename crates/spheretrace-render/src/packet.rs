@@ -41,7 +41,7 @@
 //! target's baseline and with AVX2 and FMA, and the second is chosen at run
 //! time when the CPU has them.
 
-use glam::Vec3A;
+use glam::{Vec3, Vec3A};
 use spheretrace_core::program::{Backend, Evaluator, LANES};
 
 use crate::camera::{Ray, RayGenerator};
@@ -207,6 +207,52 @@ impl PacketTracer<'_> {
             _ => soft_shadows_impl(self, field, rays, improved, out),
         }
     }
+}
+
+impl PacketTracer<'_> {
+    /// The unrestricted field at `points`, eight at a time: the values of
+    /// [`Field::distance`] bit for bit (every child, in child order, by the
+    /// same culling rule). Replaces `out`. Returns `false`, leaving `out`
+    /// empty, for a field searched through its hierarchy, whose order this
+    /// does not follow.
+    pub(crate) fn eval_points(&mut self, points: &[Vec3], out: &mut Vec<f32>) -> bool {
+        match self.backend {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as in `trace`.
+            Backend::Avx2 => unsafe { eval_points_avx2(self, points, out) },
+            _ => eval_points_impl(self, points, out),
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn eval_points_avx2(pt: &mut PacketTracer<'_>, points: &[Vec3], out: &mut Vec<f32>) -> bool {
+    eval_points_impl(pt, points, out)
+}
+
+#[inline(always)]
+fn eval_points_impl(pt: &mut PacketTracer<'_>, points: &[Vec3], out: &mut Vec<f32>) -> bool {
+    out.clear();
+    if pt.data.bvh.is_some() {
+        return false;
+    }
+    // Every child on every lane (the primary candidates are kept).
+    let saved = std::mem::take(&mut pt.packet);
+    pt.packet.extend((0..pt.data.children.len() as u32).map(|c| Candidate { child: c, lanes: [u32::MAX; LANES] }));
+    for chunk in points.chunks(LANES) {
+        let mut p = [[0.0; LANES]; 3];
+        for l in 0..LANES {
+            // A short last chunk repeats its last point.
+            let q = chunk[l.min(chunk.len() - 1)];
+            (p[0][l], p[1][l], p[2][l]) = (q.x, q.y, q.z);
+        }
+        pt.evaluations += chunk.len() as u64;
+        let (d, _) = eval_packet(pt, &p);
+        out.extend_from_slice(&d[..chunk.len()]);
+    }
+    pt.packet = saved;
+    true
 }
 
 #[cfg(target_arch = "x86_64")]

@@ -29,7 +29,7 @@ use crate::frame::Frame;
 use crate::march::{Field, March, PreparedField};
 use crate::packet::PacketTracer;
 use crate::scene::{Engine, Epsilon, NormalMethod, Scene, Settings, ShadowMode};
-use crate::shade::{visibility, PixelSample, PreparedLight, Shader, ShadowRay, Surface};
+use crate::shade::{visibility, PixelSample, PreparedLight, Shader, ShadowRay, Surface, Traced};
 
 /// Tiles are `TILE_SIZE × TILE_SIZE` pixels (smaller at the right and
 /// bottom edges).
@@ -539,9 +539,11 @@ impl Job<'_> {
     }
 }
 
-/// The surfaces of a packet's hits and the visibilities of their lights,
-/// the soft shadows traced in packets ([`PacketTracer::soft_shadows`]),
-/// the others one at a time, for [`Shader::sample`].
+/// The surfaces of a packet's hits, the visibilities of their lights (the
+/// soft shadows traced in packets, [`PacketTracer::soft_shadows`], the
+/// others one at a time) and their ambient occlusion (the field at the
+/// sample points eight at a time, [`PacketTracer::eval_points`]), for
+/// [`Shader::sample`].
 #[derive(Default)]
 struct PacketShadows {
     surfaces: Vec<Option<Surface>>,
@@ -554,6 +556,10 @@ struct PacketShadows {
     soft: Vec<(ShadowRay, f32)>,
     slots: Vec<usize>,
     soft_vis: Vec<f32>,
+    /// Per ray its ambient occlusion, from the field at `points`.
+    ao: Vec<f32>,
+    points: Vec<Vec3>,
+    values: Vec<f32>,
 }
 
 impl PacketShadows {
@@ -565,10 +571,12 @@ impl PacketShadows {
         self.vis.clear();
         self.soft.clear();
         self.slots.clear();
+        self.points.clear();
         for (ray, m) in rays.iter().zip(marches) {
             let s = shader.surface_of(ray, m, false);
             let start = self.vis.len();
             if let Some(s) = &s {
+                shader.occlusion_points(s, &mut self.points);
                 self.lights.clear();
                 shader.shadow_rays(ray, s, &mut self.lights);
                 for &(sray, k) in &self.lights {
@@ -591,12 +599,21 @@ impl PacketShadows {
                 self.vis[slot] = v;
             }
         }
+        if !tracer.eval_points(&self.points, &mut self.values) {
+            let field = shader.field();
+            self.values.extend(self.points.iter().map(|&q| field.distance(q)));
+        }
+        let mut values = self.values.iter().copied();
+        self.ao.clear();
+        for s in &self.surfaces {
+            self.ao.push(s.as_ref().map_or(1.0, |s| shader.occlusion_from(s, &mut values)));
+        }
     }
 
     /// The visibilities of ray `k`'s lights.
-    fn of(&self, k: usize) -> &[f32] {
+    fn of(&self, k: usize) -> Traced<'_> {
         let (a, b) = self.ranges[k];
-        &self.vis[a..b]
+        Traced { vis: &self.vis[a..b], ao: self.ao[k] }
     }
 }
 

@@ -262,13 +262,28 @@ impl SoftShadow {
 /// plane, 0 for a point buried in a crack. (Quilez's formulation, normalised
 /// so that `strength` is scale-free.)
 pub fn ambient_occlusion(field: &mut Field<'_>, p: Vec3, n: Vec3, ao: &AmbientOcclusion) -> f32 {
+    occlusion(ao, p, n, |q| field.distance(q))
+}
+
+/// The sample points of [`ambient_occlusion`] at `p` with normal `n`, in
+/// order (none when it needs no evaluation).
+pub(crate) fn occlusion_points(ao: &AmbientOcclusion, p: Vec3, n: Vec3, out: &mut Vec<Vec3>) {
+    occlusion(ao, p, n, |q| {
+        out.push(q);
+        0.0
+    });
+}
+
+/// [`ambient_occlusion`] with the field values from `field`, called at the
+/// sample points in order.
+pub(crate) fn occlusion(ao: &AmbientOcclusion, p: Vec3, n: Vec3, mut field: impl FnMut(Vec3) -> f32) -> f32 {
     if ao.samples == 0 || ao.strength.is_nan() || ao.strength <= 0.0 || ao.step.is_nan() || ao.step <= 0.0 {
         return 1.0;
     }
     let (mut occ, mut total, mut w) = (0.0f32, 0.0f32, 1.0f32);
     for i in 1..=ao.samples {
         let h = ao.step * i as f32;
-        let d = field.distance(p + h * n);
+        let d = field(p + h * n);
         occ += w * (h - d).clamp(0.0, h);
         total += w * h;
         w *= 0.5;
@@ -321,6 +336,16 @@ pub struct PixelSample {
     pub position: Vec3,
     /// Albedo; zero for a miss.
     pub albedo: Vec3,
+}
+
+/// The secondary rays of a primary hit traced elsewhere (the packet
+/// engine), for [`Shader::sample`]: the visibility of each light that
+/// lights it ([`Shader::shadow_rays`], in light order) and the ambient
+/// occlusion ([`occlusion_points`]).
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct Traced<'v> {
+    pub vis: &'v [f32],
+    pub ao: f32,
 }
 
 /// A surface point found by a march.
@@ -404,14 +429,15 @@ impl<'a> Shader<'a> {
 
     /// The pixel sample of `ray` from its march `m` and surface `s`
     /// ([`Shader::surface_of`]), shaded when `shade`, with the primary
-    /// hit's light visibilities `vis` when they were traced elsewhere.
+    /// hit's light visibilities and occlusion when they were traced
+    /// elsewhere.
     pub(crate) fn sample(
         &mut self,
         ray: &Ray,
         m: &March,
         s: Option<&Surface>,
         shade: bool,
-        vis: Option<&[f32]>,
+        traced: Option<Traced<'_>>,
     ) -> PixelSample {
         let Some(s) = s else {
             let color = if shade { background(&self.settings.background, ray.dir) } else { Vec3::ZERO };
@@ -424,7 +450,8 @@ impl<'a> Shader<'a> {
                 albedo: Vec3::ZERO,
             };
         };
-        let color = if shade { self.shade(ray, s, self.footprint, self.settings.max_bounces, vis) } else { Vec3::ZERO };
+        let color =
+            if shade { self.shade(ray, s, self.footprint, self.settings.max_bounces, traced) } else { Vec3::ZERO };
         PixelSample {
             color,
             depth: m.t,
@@ -516,6 +543,23 @@ impl<'a> Shader<'a> {
         }
     }
 
+    /// The sample points of the ambient occlusion at surface `s`, in order
+    /// (none without occlusion).
+    pub(crate) fn occlusion_points(&self, s: &Surface, out: &mut Vec<Vec3>) {
+        if let Some(ao) = &self.settings.ao {
+            occlusion_points(ao, s.position, s.normal, out);
+        }
+    }
+
+    /// The ambient occlusion at surface `s` from the field values at its
+    /// [`Shader::occlusion_points`], taken in order from `values`.
+    pub(crate) fn occlusion_from(&self, s: &Surface, values: &mut impl Iterator<Item = f32>) -> f32 {
+        match &self.settings.ao {
+            Some(ao) => occlusion(ao, s.position, s.normal, |_| values.next().expect("a value per point")),
+            None => 1.0,
+        }
+    }
+
     /// The scene's settings.
     pub(crate) fn settings(&self) -> &'a Settings {
         self.settings
@@ -528,19 +572,25 @@ impl<'a> Shader<'a> {
 
     /// The colour leaving surface `s` toward the origin of `ray`.
     ///
-    /// `vis`, when given, holds the visibilities of the lights that
-    /// [`Shader::light_at`] finds lighting `s`, in light order (traced
-    /// elsewhere, see [`Shader::shadow_rays`]); otherwise they are traced
-    /// here.
-    fn shade(&mut self, ray: &Ray, s: &Surface, footprint: Footprint, bounces: u32, vis: Option<&[f32]>) -> Vec3 {
+    /// `traced`, when given, holds the visibilities and occlusion at `s`
+    /// traced elsewhere; otherwise they are traced here.
+    fn shade(
+        &mut self,
+        ray: &Ray,
+        s: &Surface,
+        footprint: Footprint,
+        bounces: u32,
+        traced: Option<Traced<'_>>,
+    ) -> Vec3 {
         let settings = self.settings;
         let m = &s.material;
         let (p, n) = (s.position, s.normal);
         let bias = shadow_bias(s.t);
 
-        let ao = match &settings.ao {
-            Some(ao) => ambient_occlusion(&mut self.field, p, n, ao),
-            None => 1.0,
+        let ao = match (&settings.ao, traced) {
+            (Some(_), Some(t)) => t.ao,
+            (Some(ao), None) => ambient_occlusion(&mut self.field, p, n, ao),
+            (None, _) => 1.0,
         };
         let mut color = settings.ambient * m.ambient * m.color * ao;
 
@@ -549,8 +599,8 @@ impl<'a> Shader<'a> {
             let Some((direct, sray)) = self.light_at(light, ray, s) else {
                 continue;
             };
-            let v = match vis {
-                Some(v) => v[lit],
+            let v = match traced {
+                Some(t) => t.vis[lit],
                 None => visibility(&mut self.field, &sray, settings.shadows, light.k),
             };
             lit += 1;
