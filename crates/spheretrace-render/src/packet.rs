@@ -348,8 +348,7 @@ fn soft_shadows_impl(
     let mut lane_ray = [NONE; LANES];
     let mut marches = [SoftShadow::new(0.0); LANES];
     let mut ends = [0.0; LANES];
-    let (mut ox, mut oy, mut oz, mut dx, mut dy, mut dz) =
-        ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    let mut lane_rays = LaneRays::default();
     let mut next_in_queue = 0;
     let mut live = 0u8;
     loop {
@@ -363,8 +362,7 @@ fn soft_shadows_impl(
             let ray = &rays[r as usize].0.ray;
             let (t, t1, _, _) = pt.segments[r as usize];
             (marches[l], ends[l]) = (SoftShadow::new(t), t1);
-            (ox[l], oy[l], oz[l]) = (ray.origin.x, ray.origin.y, ray.origin.z);
-            (dx[l], dy[l], dz[l]) = (ray.dir.x, ray.dir.y, ray.dir.z);
+            lane_rays.set(l, ray);
             lane_ray[l] = r;
             live |= 1 << l;
             changed = true;
@@ -375,13 +373,7 @@ fn soft_shadows_impl(
         if changed && culling {
             set_lanes(pt, &lane_ray, live, words);
         }
-        let mut p = [[0.0; LANES]; 3];
-        for l in 0..LANES {
-            let t = marches[l].t;
-            p[0][l] = ox[l] + dx[l] * t;
-            p[1][l] = oy[l] + dy[l] * t;
-            p[2][l] = oz[l] + dz[l] * t;
-        }
+        let p = lane_rays.at(&marches.map(|m| m.t));
         pt.evaluations += live.count_ones() as u64;
         let (h, _) = eval_packet(pt, &p);
         let mut rest = live;
@@ -393,9 +385,7 @@ fn soft_shadows_impl(
                 out[lane_ray[l] as usize] = v;
                 live &= !(1 << l);
                 lane_ray[l] = NONE;
-                for c in pt.packet.iter_mut() {
-                    c.lanes[l] = 0;
-                }
+                free_lane(pt, l);
             }
         }
     }
@@ -484,8 +474,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     let mut tracers = [Tracer::start(0.0, 0.0, 0.0).0; LANES];
     let mut st = PlainLanes::default();
     let mut plain = 0u8;
-    let (mut ox, mut oy, mut oz, mut dx, mut dy, mut dz) =
-        ([0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES], [0.0; LANES]);
+    let mut lane_rays = LaneRays::default();
     let mut next_in_queue = 0;
     let mut live = 0u8;
     let mut hits = std::mem::take(&mut pt.hits);
@@ -507,8 +496,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
                 Next::Eval(t) => t,
                 Next::Done(_) => unreachable!("a march starts with an evaluation"),
             };
-            (ox[l], oy[l], oz[l]) = (ray.origin.x, ray.origin.y, ray.origin.z);
-            (dx[l], dy[l], dz[l]) = (ray.dir.x, ray.dir.y, ray.dir.z);
+            lane_rays.set(l, ray);
             lane_ray[l] = r;
             live |= 1 << l;
             changed = true;
@@ -519,12 +507,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
         if changed && culling {
             set_lanes(pt, &lane_ray, live, words);
         }
-        let mut p = [[0.0; LANES]; 3];
-        for l in 0..LANES {
-            p[0][l] = ox[l] + dx[l] * st.t[l];
-            p[1][l] = oy[l] + dy[l] * st.t[l];
-            p[2][l] = oz[l] + dz[l] * st.t[l];
-        }
+        let p = lane_rays.at(&st.t);
         pt.evaluations += live.count_ones() as u64;
         let (best, _) = eval_packet(pt, &p);
         let stepped = if plain & live != 0 { st.step(plain & live, &best, params) } else { 0 };
@@ -553,9 +536,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
                     }
                     live &= !(1 << l);
                     lane_ray[l] = NONE;
-                    for c in pt.packet.iter_mut() {
-                        c.lanes[l] = 0;
-                    }
+                    free_lane(pt, l);
                 }
             }
         }
@@ -643,6 +624,41 @@ impl PlainLanes {
             bits[l] = (yes as u32) << l;
         }
         bits.iter().fold(0, |a, &b| a | b) as u8
+    }
+}
+
+/// The rays in the eight lanes, structure of arrays.
+#[derive(Clone, Copy, Debug, Default)]
+struct LaneRays {
+    origin: [Lanes; 3],
+    dir: [Lanes; 3],
+}
+
+impl LaneRays {
+    fn set(&mut self, l: usize, ray: &Ray) {
+        for a in 0..3 {
+            (self.origin[a][l], self.dir[a][l]) = (ray.origin[a], ray.dir[a]);
+        }
+    }
+
+    /// `ray(t)` in every lane: `origin + dir·t`, as [`Ray::at`] computes it.
+    #[inline(always)]
+    fn at(&self, t: &Lanes) -> [Lanes; 3] {
+        let mut p = [[0.0; LANES]; 3];
+        for a in 0..3 {
+            for l in 0..LANES {
+                p[a][l] = self.origin[a][l] + self.dir[a][l] * t[l];
+            }
+        }
+        p
+    }
+}
+
+/// Takes lane `l` off every packet candidate (its ray is done).
+#[inline(always)]
+fn free_lane(pt: &mut PacketTracer<'_>, l: usize) {
+    for c in pt.packet.iter_mut() {
+        c.lanes[l] = 0;
     }
 }
 
