@@ -645,9 +645,9 @@ impl LaneRays {
     #[inline(always)]
     fn at(&self, t: &Lanes) -> [Lanes; 3] {
         let mut p = [[0.0; LANES]; 3];
-        for a in 0..3 {
+        for ((p, o), d) in p.iter_mut().zip(&self.origin).zip(&self.dir) {
             for l in 0..LANES {
-                p[a][l] = self.origin[a][l] + self.dir[a][l] * t[l];
+                p[l] = o[l] + d[l] * t[l];
             }
         }
         p
