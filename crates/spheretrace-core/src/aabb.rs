@@ -130,18 +130,20 @@ impl Aabb {
         if self.is_empty() {
             return None;
         }
-        let inv = d.recip();
+        // Arrays, not `Vec3` indexing (a match per access).
+        let (inv, o, d) = (d.recip().to_array(), o.to_array(), d.to_array());
+        let (min, max) = (self.min.to_array(), self.max.to_array());
         let mut t0 = f32::NEG_INFINITY;
         let mut t1 = f32::INFINITY;
         for i in 0..3 {
             if d[i] == 0.0 {
-                if o[i] < self.min[i] || o[i] > self.max[i] {
+                if o[i] < min[i] || o[i] > max[i] {
                     return None;
                 }
                 continue;
             }
-            let a = (self.min[i] - o[i]) * inv[i];
-            let b = (self.max[i] - o[i]) * inv[i];
+            let a = (min[i] - o[i]) * inv[i];
+            let b = (max[i] - o[i]) * inv[i];
             t0 = t0.max(a.min(b));
             t1 = t1.min(a.max(b));
         }

@@ -24,6 +24,7 @@
 
 mod bvh;
 pub mod camera;
+mod cull;
 pub mod font;
 pub mod frame;
 pub mod march;

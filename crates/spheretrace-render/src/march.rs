@@ -47,6 +47,7 @@ use spheretrace_core::{Aabb, Material, Node, Shape};
 
 use crate::bvh::Bvh;
 use crate::camera::{Footprint, Ray};
+use crate::cull::{self, ChildLanes};
 use crate::scene::{Epsilon, MarchMode, NormalMethod};
 
 /// A ray that runs out of steps within `GRAZING_FACTOR · ε` of a surface
@@ -109,6 +110,9 @@ pub struct PreparedField {
     pub(crate) children: Vec<Child>,
     /// The children's boxes, for the hierarchy.
     pub(crate) boxes: Vec<(Vec3A, Vec3A)>,
+    /// The children in order, eight to a group, for culling tests of a
+    /// ray against eight at once.
+    pub(crate) groups: Vec<ChildLanes>,
     /// Present when there are more than [`BVH_MIN_CHILDREN`] children.
     pub(crate) bvh: Option<Bvh>,
     /// Material tags above the root union, innermost first: the material
@@ -232,6 +236,8 @@ impl PreparedField {
         };
         let boxes: Vec<(Vec3A, Vec3A)> = children.iter().map(|c| (c.min, c.max)).collect();
         let bvh = (children.len() > BVH_MIN_CHILDREN).then(|| Bvh::build(&boxes));
+        let mut groups = Vec::new();
+        cull::group(&children, &(0..children.len() as u32).collect::<Vec<_>>(), &mut groups);
         let programs = compile.then(|| {
             let root = children.is_empty().then(|| Program::compile(shape));
             let children: Vec<Program> = children.iter().map(|c| Program::compile(&c.shape)).collect();
@@ -243,6 +249,7 @@ impl PreparedField {
             bounds: shape.bounds(),
             children,
             boxes,
+            groups,
             bvh,
             root_materials,
             programs,
@@ -481,11 +488,12 @@ impl<'a> Field<'a> {
                 self.active.sort_unstable();
             }
             None => {
-                for (i, c) in data.children.iter().enumerate() {
-                    let near =
-                        if fallback { meets(c.min, c.max) } else { child_meets_segment(c, pad, ray, &inv, t0, t1) };
-                    if near {
-                        self.active.push(i as u32);
+                // Eight children at a time, in order.
+                for g in &data.groups {
+                    let mut bits = g.meeting(&data.children, pad, ray, &inv, t0, t1, !fallback);
+                    while bits != 0 {
+                        self.active.push(g.ids[bits.trailing_zeros() as usize]);
+                        bits &= bits - 1;
                     }
                 }
             }
@@ -648,7 +656,9 @@ fn segment_in_box(min: Vec3A, max: Vec3A, pad: f32, ray: &Ray, inv: &[f32; 3], t
     if lo.cmpgt(hi).any() {
         return None;
     }
-    let (o, d) = (ray.origin, ray.dir);
+    // Arrays, not `Vec3` indexing (a match per access).
+    let (lo, hi) = (lo.to_array(), hi.to_array());
+    let (o, d) = (ray.origin.to_array(), ray.dir.to_array());
     let (mut near, mut far) = (f32::NEG_INFINITY, f32::INFINITY);
     for i in 0..3 {
         if d[i] == 0.0 {

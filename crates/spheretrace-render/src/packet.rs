@@ -45,8 +45,9 @@ use glam::{Vec3, Vec3A};
 use spheretrace_core::program::{Backend, Evaluator, LANES};
 
 use crate::camera::{Ray, RayGenerator};
+use crate::cull::{self, ChildLanes};
 use crate::march::Field;
-use crate::march::{child_meets_segment, is_plain_step, March, MarchParams, Next, Plain, PreparedField, Tracer};
+use crate::march::{is_plain_step, March, MarchParams, Next, Plain, PreparedField, Tracer};
 use crate::scene::Epsilon;
 use crate::shade::{soft_shadow_start, ShadowRay, SoftShadow};
 
@@ -65,8 +66,10 @@ pub struct PacketTracer<'a> {
     data: &'a PreparedField,
     evaluator: Evaluator,
     backend: Backend,
-    /// The current tile's candidate children, in child order.
+    /// The current tile's candidate children, in child order, and the same
+    /// eight to a group.
     tile: Vec<u32>,
+    tile_groups: Vec<ChildLanes>,
     packet: Vec<Candidate>,
     /// Scratch of [`PacketTracer::trace`]: per ray its candidate bits and
     /// segment, the rays still to march, and the tile candidate of each
@@ -95,6 +98,7 @@ impl<'a> PacketTracer<'a> {
             backend: evaluator.backend(),
             evaluator,
             tile: Vec::new(),
+            tile_groups: Vec::new(),
             packet: Vec::new(),
             masks: Vec::new(),
             segments: Vec::new(),
@@ -168,6 +172,8 @@ impl<'a> PacketTracer<'a> {
                 }
             }
         }
+        self.tile_groups.clear();
+        cull::group(&data.children, &self.tile, &mut self.tile_groups);
     }
 
     /// Marches `rays` (any number; a tile's worth is best) through the
@@ -352,7 +358,7 @@ fn soft_shadows_impl(
     let mut next_in_queue = 0;
     let mut live = 0u8;
     loop {
-        let mut changed = false;
+        let mut fresh = 0u8;
         for l in 0..LANES {
             if live & (1 << l) != 0 || next_in_queue >= pt.queue.len() {
                 continue;
@@ -365,13 +371,13 @@ fn soft_shadows_impl(
             lane_rays.set(l, ray);
             lane_ray[l] = r;
             live |= 1 << l;
-            changed = true;
+            fresh |= 1 << l;
         }
         if live == 0 {
             break;
         }
-        if changed && culling {
-            set_lanes(pt, &lane_ray, live, words);
+        if fresh != 0 && culling {
+            set_lanes(pt, &lane_ray, fresh, live, words);
         }
         let p = lane_rays.at(&marches.map(|m| m.t));
         pt.evaluations += live.count_ones() as u64;
@@ -435,11 +441,10 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
         if culling {
             let inv = [1.0 / ray.dir.x, 1.0 / ray.dir.y, 1.0 / ray.dir.z];
             let m = &mut pt.masks[r * words..(r + 1) * words];
-            for (k, &c) in pt.tile.iter().enumerate() {
-                let child = &data.children[c as usize];
-                if child_meets_segment(child, pad, ray, &inv, t_start, t_end) {
-                    m[k / 64] |= 1 << (k % 64);
-                }
+            // Tile candidate k is lane k % 8 of group k / 8.
+            for (g, group) in pt.tile_groups.iter().enumerate() {
+                let bits = group.meeting(&data.children, pad, ray, &inv, t_start, t_end, true);
+                m[g / 8] |= (bits as u64) << (g % 8 * 8);
             }
             // A ray whose segment meets no object misses without an
             // evaluation, as in `march`.
@@ -481,7 +486,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     hits.clear();
     loop {
         // Refill the free lanes.
-        let mut changed = false;
+        let mut fresh = 0u8;
         for l in 0..LANES {
             if live & (1 << l) != 0 || next_in_queue >= pt.queue.len() {
                 continue;
@@ -499,13 +504,13 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
             lane_rays.set(l, ray);
             lane_ray[l] = r;
             live |= 1 << l;
-            changed = true;
+            fresh |= 1 << l;
         }
         if live == 0 {
             break;
         }
-        if changed && culling {
-            set_lanes(pt, &lane_ray, live, words);
+        if fresh != 0 && culling {
+            set_lanes(pt, &lane_ray, fresh, live, words);
         }
         let p = lane_rays.at(&st.t);
         pt.evaluations += live.count_ones() as u64;
@@ -555,7 +560,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
             lanes[l] = r;
             live |= 1 << l;
         }
-        set_lanes(pt, &lanes, live, words);
+        set_lanes(pt, &lanes, u8::MAX, live, words);
         pt.evaluations += live.count_ones() as u64;
         let (_, w) = eval_packet(pt, &p);
         for (l, &r) in chunk.iter().enumerate() {
@@ -662,15 +667,23 @@ fn free_lane(pt: &mut PacketTracer<'_>, l: usize) {
     }
 }
 
-/// Sets each packet candidate's lane mask from the candidate bits of the
-/// rays in the live lanes.
+/// Sets each packet candidate's lane mask in the lanes of `update` from
+/// the candidate bits of the rays in the live lanes (zero in the others).
 #[inline(always)]
-fn set_lanes(pt: &mut PacketTracer<'_>, lane_ray: &[u32; LANES], live: u8, words: usize) {
-    for (c, &k) in pt.packet.iter_mut().zip(&pt.slots) {
-        let (w, b) = ((k / 64) as usize, k % 64);
-        for (l, &r) in lane_ray.iter().enumerate() {
-            let on = live & (1 << l) != 0 && (pt.masks[r as usize * words + w] >> b) & 1 != 0;
-            c.lanes[l] = if on { u32::MAX } else { 0 };
+fn set_lanes(pt: &mut PacketTracer<'_>, lane_ray: &[u32; LANES], update: u8, live: u8, words: usize) {
+    let mut rest = update;
+    while rest != 0 {
+        let l = rest.trailing_zeros() as usize;
+        rest &= rest - 1;
+        if live & (1 << l) == 0 {
+            free_lane(pt, l);
+            continue;
+        }
+        let r = lane_ray[l] as usize;
+        let masks = &pt.masks[r * words..(r + 1) * words];
+        for (c, &k) in pt.packet.iter_mut().zip(&pt.slots) {
+            let bit = (masks[(k / 64) as usize] >> (k % 64)) & 1 != 0;
+            c.lanes[l] = if bit { u32::MAX } else { 0 };
         }
     }
 }

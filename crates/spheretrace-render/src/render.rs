@@ -285,12 +285,12 @@ impl Job<'_> {
         let mut frame = Frame {
             width: w,
             height: h,
-            color: bytemuck::zeroed_vec(n),
-            depth: bytemuck::zeroed_vec(n),
-            normal: bytemuck::zeroed_vec(n),
-            steps: bytemuck::zeroed_vec(n),
-            position: bytemuck::zeroed_vec(n),
-            material: bytemuck::zeroed_vec(n),
+            color: frame_buffer(n),
+            depth: frame_buffer(n),
+            normal: frame_buffer(n),
+            steps: frame_buffer(n),
+            position: frame_buffer(n),
+            material: frame_buffer(n),
         };
         let band_len = (TILE_SIZE * w) as usize;
 
@@ -422,9 +422,7 @@ impl Job<'_> {
                     // is `MISS`.
                     stats.primary_rays += ((x1 - x0) * (y1 - y0)) as u64 * samples.len() as u64;
                     for j in y0..y1 {
-                        for i in x0..x1 {
-                            out.put(at(i, j), &MISS, false);
-                        }
+                        out.put_misses(at(x0, j)..at(x1, j));
                     }
                     continue;
                 }
@@ -646,6 +644,15 @@ impl FrameBand<'_> {
     /// Stores sample `s` at pixel `k` of the band; colour and material
     /// only if `shaded`.
     #[inline]
+    /// Unshaded misses at `range`: what [`FrameBand::put`] would write,
+    /// leaving alone the channels whose zeros from the allocator are
+    /// already right.
+    fn put_misses(&mut self, range: std::ops::Range<usize>) {
+        debug_assert!(MISS.normal == Vec3::ZERO && MISS.steps == 0);
+        self.depth[range.clone()].fill(MISS.depth);
+        self.position[range].fill(MISS.position);
+    }
+
     fn put(&mut self, k: usize, s: &PixelSample, shaded: bool) {
         self.depth[k] = s.depth;
         self.normal[k] = s.normal;
@@ -752,4 +759,32 @@ fn edge_mask_by(pixel: impl Fn(usize) -> PixelSample, width: u32, height: u32) -
         }
     }
     mask
+}
+
+/// A zeroed frame channel of `n` values. Large buffers come straight from
+/// the kernel untouched (the allocator maps fresh zero pages), and on
+/// Linux they are marked for transparent huge pages before their first
+/// write: filling a 1024² frame otherwise takes thousands of 4 KiB page
+/// faults, which cost more than tracing the rays of a simple scene.
+fn frame_buffer<T: bytemuck::Zeroable>(n: usize) -> Vec<T> {
+    let v: Vec<T> = bytemuck::zeroed_vec(n);
+    #[cfg(target_os = "linux")]
+    advise_huge_pages(v.as_ptr().cast(), n * std::mem::size_of::<T>());
+    v
+}
+
+/// Asks for transparent huge pages on the 2 MiB pages wholly inside
+/// `[ptr, ptr + len)`; only advice, so failure is harmless.
+#[cfg(target_os = "linux")]
+fn advise_huge_pages(ptr: *const u8, len: usize) {
+    const HUGE: usize = 2 << 20;
+    let start = (ptr as usize).next_multiple_of(HUGE);
+    let end = (ptr as usize + len) / HUGE * HUGE;
+    if end > start {
+        // SAFETY: the range lies inside one live allocation owned by the
+        // caller; MADV_HUGEPAGE changes how it is backed, not its contents.
+        unsafe {
+            libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+        }
+    }
 }

@@ -1,0 +1,292 @@
+//! The culling test of one ray segment against eight children of the root
+//! union at once.
+//!
+//! [`ChildLanes`] holds up to eight children's boxes and interval-bound
+//! data in structure-of-arrays form, and [`ChildLanes::meeting`] gives the
+//! lanes whose children pass [`child_meets_segment`] (or, for shadow rays,
+//! the box test alone) with the same operations in the same order, so the
+//! decisions are those of the scalar test bit for bit; the lane loops are
+//! written for LLVM to vectorise. Children whose bound has no lane form
+//! here (trees, round boxes) fall back to the scalar test, and only when
+//! their box already passes.
+
+use glam::Vec3;
+use spheretrace_core::primitives::Primitive;
+
+use crate::camera::Ray;
+use crate::march::{child_meets_segment, Child, ChildBound};
+
+/// Lanes per group of children.
+pub(crate) const WIDTH: usize = 8;
+
+type Lanes = [f32; WIDTH];
+
+/// Up to [`WIDTH`] children in lanes. Unused lanes hold an empty box,
+/// which no segment meets.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct ChildLanes {
+    /// The children's indices.
+    pub ids: [u32; WIDTH],
+    min: [Lanes; 3],
+    max: [Lanes; 3],
+    /// Lanes by bound: the box test decides (`ChildBound::Box`), a
+    /// translated sphere or box (the bound inline), anything else (the
+    /// scalar test).
+    boxed: u8,
+    sphere: u8,
+    cuboid: u8,
+    other: u8,
+    /// `prim(p + offset)` of the translated lanes; `size` is the sphere's
+    /// radius (in `size[0]`) or the box's half extents.
+    offset: [Lanes; 3],
+    size: [Lanes; 3],
+    inv_lipschitz: Lanes,
+}
+
+impl ChildLanes {
+    /// The children `ids` (at most [`WIDTH`]) of `children`.
+    pub(crate) fn new(children: &[Child], ids: &[u32]) -> ChildLanes {
+        assert!(ids.len() <= WIDTH, "at most {WIDTH} children a group");
+        let mut g = ChildLanes {
+            ids: [u32::MAX; WIDTH],
+            min: [[f32::INFINITY; WIDTH]; 3],
+            max: [[f32::NEG_INFINITY; WIDTH]; 3],
+            boxed: 0,
+            sphere: 0,
+            cuboid: 0,
+            other: 0,
+            offset: [[0.0; WIDTH]; 3],
+            size: [[0.0; WIDTH]; 3],
+            inv_lipschitz: [1.0; WIDTH],
+        };
+        for (l, &id) in ids.iter().enumerate() {
+            let c = &children[id as usize];
+            g.ids[l] = id;
+            for a in 0..3 {
+                (g.min[a][l], g.max[a][l]) = (c.min[a], c.max[a]);
+            }
+            g.inv_lipschitz[l] = c.inv_lipschitz;
+            let bit = 1u8 << l;
+            match &c.bound {
+                ChildBound::Box => g.boxed |= bit,
+                ChildBound::Translated(o, Primitive::Sphere(s)) => {
+                    g.sphere |= bit;
+                    g.set_offset(l, *o);
+                    g.size[0][l] = s.radius;
+                }
+                ChildBound::Translated(o, Primitive::Cuboid(b)) => {
+                    g.cuboid |= bit;
+                    g.set_offset(l, *o);
+                    for a in 0..3 {
+                        g.size[a][l] = b.half[a];
+                    }
+                }
+                ChildBound::Translated(..) | ChildBound::Tree => g.other |= bit,
+            }
+        }
+        g
+    }
+
+    fn set_offset(&mut self, l: usize, o: Vec3) {
+        for a in 0..3 {
+            self.offset[a][l] = o[a];
+        }
+    }
+
+    /// The lanes (bit `l` for lane `l`) whose children can matter to
+    /// `ray(t0..=t1)` with `pad`: those passing [`child_meets_segment`]
+    /// when `intervals`, else those whose boxes grown by `pad` meet the
+    /// segment (`march::segment_meets_box`). `inv` is the ray's reciprocal
+    /// direction.
+    #[inline(always)]
+    // `!(a > b)` on purpose: NaN compares as the scalar test's does.
+    #[allow(clippy::too_many_arguments, clippy::neg_cmp_op_on_partial_ord)]
+    pub(crate) fn meeting(
+        &self,
+        children: &[Child],
+        pad: f32,
+        ray: &Ray,
+        inv: &[f32; 3],
+        t0: f32,
+        t1: f32,
+        intervals: bool,
+    ) -> u8 {
+        // `segment_in_box`, lane by lane.
+        let grow = pad.max(0.0);
+        let (o, d) = (ray.origin.to_array(), ray.dir.to_array());
+        // One pass over the lanes, with no branches (the zero components
+        // of the direction are the same in every lane), so it vectorises.
+        let flat = d.map(|x| x == 0.0);
+        let mut meets = [0u32; WIDTH];
+        let (mut near, mut far) = ([0.0; WIDTH], [0.0; WIDTH]);
+        for l in 0..WIDTH {
+            let mut ok = true;
+            let (mut n, mut f) = (f32::NEG_INFINITY, f32::INFINITY);
+            for a in 0..3 {
+                let (lo, hi) = (self.min[a][l] - grow, self.max[a][l] + grow);
+                ok &= !(lo > hi);
+                let x = (lo - o[a]) * inv[a];
+                let y = (hi - o[a]) * inv[a];
+                ok &= !(flat[a] & ((o[a] < lo) | (o[a] > hi)));
+                n = if flat[a] { n } else { n.max(x.min(y)) };
+                f = if flat[a] { f } else { f.min(x.max(y)) };
+            }
+            let yes = ok & (n <= f) & (n <= t1) & (f >= t0);
+            (near[l], far[l]) = (n, f);
+            meets[l] = (yes as u32) << l;
+        }
+        let meets = meets.iter().fold(0, |a, &b| a | b) as u8;
+        if !intervals || meets & !self.boxed == 0 {
+            return meets;
+        }
+
+        // The inline interval bounds of `child_meets_segment` over the box
+        // around the part of the segment in each child's box.
+        let mut bound = [0u32; WIDTH];
+        if meets & (self.sphere | self.cuboid) != 0 {
+            for l in 0..WIDTH {
+                let (a, b) = (near[l].max(t0), far[l].min(t1));
+                let mut q = [0.0; 3];
+                for k in 0..3 {
+                    // `ray.at(a)`, `ray.at(b)`, their box and the point of
+                    // it (offset) nearest the origin, as glam computes them.
+                    let (p0, p1) = (o[k] + d[k] * a, o[k] + d[k] * b);
+                    let (mn, mx) = (if p0 < p1 { p0 } else { p1 }, if p0 > p1 { p0 } else { p1 });
+                    let (mn, mx) = (mn + self.offset[k][l], mx + self.offset[k][l]);
+                    let c = if 0.0 > mn { 0.0 } else { mn };
+                    q[k] = (if c < mx { c } else { mx }).abs();
+                }
+                let sphere = ((q[0] * q[0]) + (q[1] * q[1]) + (q[2] * q[2])).sqrt() - self.size[0][l];
+                let e = [q[0] - self.size[0][l], q[1] - self.size[1][l], q[2] - self.size[2][l]];
+                let pos = e.map(|x| if x > 0.0 { x } else { 0.0 });
+                let top = if e[0] > e[1] { e[0] } else { e[1] };
+                let top = if top > e[2] { top } else { e[2] };
+                let cuboid = ((pos[0] * pos[0]) + (pos[1] * pos[1]) + (pos[2] * pos[2])).sqrt() + top.min(0.0);
+                let dist = if (self.sphere >> l) & 1 != 0 { sphere } else { cuboid };
+                let close = dist * self.inv_lipschitz[l] < pad * (1.0 + 1e-4) + 1e-6;
+                bound[l] = (close as u32) << l;
+            }
+        }
+        let close = bound.iter().fold(0, |a, &b| a | b) as u8;
+        let mut keep = meets & (self.boxed | (close & (self.sphere | self.cuboid)));
+        let mut rest = meets & self.other;
+        while rest != 0 {
+            let l = rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            if child_meets_segment(&children[self.ids[l] as usize], pad, ray, inv, t0, t1) {
+                keep |= 1 << l;
+            }
+        }
+        keep
+    }
+}
+
+/// `ids` in groups of [`WIDTH`], appended to `out`.
+pub(crate) fn group(children: &[Child], ids: &[u32], out: &mut Vec<ChildLanes>) {
+    out.extend(ids.chunks(WIDTH).map(|c| ChildLanes::new(children, c)));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::march::{segment_meets_box, PreparedField};
+    use spheretrace_core::{cuboid, plane, round_box, sphere, torus, union, Shape};
+
+    /// SplitMix64.
+    struct Rng(u64);
+
+    impl Rng {
+        fn next(&mut self) -> u64 {
+            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
+            let mut z = self.0;
+            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+            z ^ (z >> 31)
+        }
+
+        fn f(&mut self, lo: f32, hi: f32) -> f32 {
+            lo + (hi - lo) * (self.next() >> 40) as f32 / (1u64 << 24) as f32
+        }
+
+        fn v(&mut self, r: f32) -> Vec3 {
+            Vec3::new(self.f(-r, r), self.f(-r, r), self.f(-r, r))
+        }
+    }
+
+    /// Children of every bound kind: translated spheres and boxes (lanes),
+    /// round boxes and tight trees (the scalar fallback), boxes only
+    /// (a torus) and an unbounded plane.
+    fn children(rng: &mut Rng, n: usize) -> PreparedField {
+        let mut v: Vec<Shape> = Vec::new();
+        for i in 0..n {
+            let at = rng.v(3.0);
+            let s = rng.f(0.1, 0.8);
+            let c = match i % 6 {
+                0 | 1 => sphere(s),
+                2 => cuboid(Vec3::new(s, 0.5 * s, 0.8 * s)),
+                3 => round_box(Vec3::splat(s), 0.1 * s),
+                4 => sphere(s).union(&cuboid(Vec3::splat(0.7 * s))),
+                _ => torus(s, 0.3 * s),
+            };
+            v.push(c.translate(at.x, at.y, at.z));
+        }
+        v.push(plane(Vec3::Y, -4.0));
+        // A list, not a hierarchy, is what the groups test.
+        PreparedField::new(&union(v), true)
+    }
+
+    /// The lanes give exactly the scalar tests' decisions, on rays with
+    /// zero direction components (orthographic views) and grazing pads.
+    #[test]
+    fn lanes_decide_as_the_scalar_tests() {
+        let mut rng = Rng(7);
+        let mut kept = [0usize; 2];
+        for round in 0..40 {
+            let data = children(&mut rng, 5 + round % 19);
+            let all: Vec<u32> = (0..data.children.len() as u32).collect();
+            let mut groups = Vec::new();
+            group(&data.children, &all, &mut groups);
+            for _ in 0..200 {
+                let origin = rng.v(6.0);
+                let mut dir = rng.v(1.0).normalize_or(Vec3::Z);
+                for a in 0..3 {
+                    if rng.next() % 4 == 0 {
+                        dir[a] = 0.0;
+                    }
+                }
+                let dir = dir.normalize_or(Vec3::NEG_Z);
+                let ray = Ray { origin, dir };
+                let inv = [1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z];
+                let (t0, t1) = (rng.f(0.0, 2.0), rng.f(2.0, 14.0));
+                let pad = if rng.next() % 3 == 0 { rng.f(-0.1, 0.0) } else { rng.f(0.0, 1.0) };
+                for intervals in [false, true] {
+                    let mut got = Vec::new();
+                    for g in &groups {
+                        let mut bits = g.meeting(&data.children, pad, &ray, &inv, t0, t1, intervals);
+                        while bits != 0 {
+                            got.push(g.ids[bits.trailing_zeros() as usize]);
+                            bits &= bits - 1;
+                        }
+                    }
+                    let want: Vec<u32> = all
+                        .iter()
+                        .copied()
+                        .filter(|&i| {
+                            let c = &data.children[i as usize];
+                            if intervals {
+                                child_meets_segment(c, pad, &ray, &inv, t0, t1)
+                            } else {
+                                segment_meets_box(c.min, c.max, pad, &ray, &inv, t0, t1)
+                            }
+                        })
+                        .collect();
+                    assert_eq!(got, want, "ray {ray:?}, t {t0}..{t1}, pad {pad}, intervals {intervals}");
+                    kept[intervals as usize] += got.len();
+                }
+            }
+        }
+        // Both tests kept children, and the interval bounds dropped some
+        // that the boxes kept.
+        assert!(kept[1] > 1000 && kept[0] > kept[1], "{kept:?}");
+    }
+}
