@@ -250,7 +250,7 @@ mod tests {
                 let origin = rng.v(6.0);
                 let mut dir = rng.v(1.0).normalize_or(Vec3::Z);
                 for a in 0..3 {
-                    if rng.next() % 4 == 0 {
+                    if rng.next().is_multiple_of(4) {
                         dir[a] = 0.0;
                     }
                 }
@@ -258,7 +258,7 @@ mod tests {
                 let ray = Ray { origin, dir };
                 let inv = [1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z];
                 let (t0, t1) = (rng.f(0.0, 2.0), rng.f(2.0, 14.0));
-                let pad = if rng.next() % 3 == 0 { rng.f(-0.1, 0.0) } else { rng.f(0.0, 1.0) };
+                let pad = if rng.next().is_multiple_of(3) { rng.f(-0.1, 0.0) } else { rng.f(0.0, 1.0) };
                 for intervals in [false, true] {
                     let mut got = Vec::new();
                     for g in &groups {
