@@ -591,6 +591,16 @@ impl<'a> Field<'a> {
         (n, m)
     }
 
+    /// [`Field::surface`] at a hit whose unit normal by central
+    /// differences was found elsewhere (eight at a time by the packet
+    /// marcher, with this function's arithmetic); `winner` is the deciding
+    /// child.
+    pub(crate) fn surface_given(&mut self, p: Vec3, normal: Vec3, material: bool, winner: u32) -> (Vec3, Material) {
+        let m = if material { self.material_of(p, Some(winner)) } else { Material::DEFAULT };
+        self.evaluations += 6;
+        (normal, m)
+    }
+
     /// The unit normal at `p` by `method`, or zero where the gradient
     /// vanishes.
     ///

@@ -42,12 +42,13 @@
 //! time when the CPU has them.
 
 use glam::{Vec3, Vec3A};
+use spheretrace_core::primitives::Primitive;
 use spheretrace_core::program::{Backend, Evaluator, LANES};
 
 use crate::camera::{Ray, RayGenerator};
 use crate::cull::{self, ChildLanes};
 use crate::march::Field;
-use crate::march::{is_plain_step, March, MarchParams, Next, Plain, PreparedField, Tracer};
+use crate::march::{is_plain_step, ChildBound, March, MarchParams, Next, Plain, PreparedField, Tracer};
 use crate::scene::Epsilon;
 use crate::shade::{soft_shadow_start, ShadowRay, SoftShadow};
 
@@ -212,6 +213,107 @@ impl PacketTracer<'_> {
             Backend::Avx2 => unsafe { soft_shadows_avx2(self, field, rays, improved, out) },
             _ => soft_shadows_impl(self, field, rays, improved, out),
         }
+    }
+}
+
+impl PacketTracer<'_> {
+    /// The unit normals by central differences (step `delta`) at the hits
+    /// of `marches` (of `rays`) whose deciding child is a translated sphere
+    /// or box, eight at a time: the values of
+    /// [`Field::surface`](crate::march::Field::surface) bit for bit (the
+    /// same arithmetic, lane by lane). The other entries of `out`, which it
+    /// replaces, are NaN.
+    pub(crate) fn normals(&mut self, rays: &[Ray], marches: &[March], delta: f32, out: &mut Vec<Vec3>) {
+        match self.backend {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as in `trace`.
+            Backend::Avx2 => unsafe { normals_avx2(self.data, rays, marches, delta, out) },
+            _ => normals_impl(self.data, rays, marches, delta, out),
+        }
+    }
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn normals_avx2(data: &PreparedField, rays: &[Ray], marches: &[March], delta: f32, out: &mut Vec<Vec3>) {
+    normals_impl(data, rays, marches, delta, out)
+}
+
+/// Up to eight hits for [`normals_lanes`]: the point `q = p + offset` in
+/// the primitive's frame, its size (the radius in `size[0]`, or the half
+/// extents) and whether it is a sphere.
+#[derive(Clone, Copy, Default)]
+struct NormalLanes {
+    q: [Lanes; 3],
+    size: [Lanes; 3],
+    sphere: [bool; LANES],
+    slot: [usize; LANES],
+    n: usize,
+}
+
+#[inline(always)]
+fn normals_impl(data: &PreparedField, rays: &[Ray], marches: &[March], delta: f32, out: &mut Vec<Vec3>) {
+    out.clear();
+    out.resize(marches.len(), Vec3::NAN);
+    let mut g = NormalLanes::default();
+    for (k, (ray, m)) in rays.iter().zip(marches).enumerate() {
+        if !m.is_hit() || m.winner == NONE {
+            continue;
+        }
+        let (o, size, sphere) = match &data.children[m.winner as usize].bound {
+            ChildBound::Translated(o, Primitive::Sphere(s)) => (*o, Vec3::new(s.radius, 0.0, 0.0), true),
+            ChildBound::Translated(o, Primitive::Cuboid(b)) => (*o, b.half, false),
+            _ => continue,
+        };
+        // As `Field::surface`: the hit point, then the primitive's frame.
+        let q = ray.at(m.t) + o;
+        let l = g.n;
+        for a in 0..3 {
+            (g.q[a][l], g.size[a][l]) = (q[a], size[a]);
+        }
+        (g.sphere[l], g.slot[l]) = (sphere, k);
+        g.n += 1;
+        if g.n == LANES {
+            normals_lanes(&g, delta, out);
+            g.n = 0;
+        }
+    }
+    if g.n > 0 {
+        normals_lanes(&g, delta, out);
+    }
+}
+
+/// `central_difference` of the sphere's or box's distance at the lanes'
+/// points, then `normalize_or_zero`, with glam's arithmetic.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // lane loops, as elsewhere
+fn normals_lanes(g: &NormalLanes, delta: f32, out: &mut [Vec3]) {
+    let mut grad = [[0.0; LANES]; 3];
+    for (a, grad) in grad.iter_mut().enumerate() {
+        let mut f = [[0.0; LANES]; 2];
+        for (f, h) in f.iter_mut().zip([delta, -delta]) {
+            for l in 0..LANES {
+                // `q ± delta·e_a`: the other components gain ±0.0, as in
+                // `p + dx`, which changes no value below (squares and
+                // absolute values).
+                let mut x = [g.q[0][l], g.q[1][l], g.q[2][l]];
+                x[a] += h;
+                let sphere = ((x[0] * x[0]) + (x[1] * x[1]) + (x[2] * x[2])).sqrt() - g.size[0][l];
+                let e = [x[0].abs() - g.size[0][l], x[1].abs() - g.size[1][l], x[2].abs() - g.size[2][l]];
+                let pos = e.map(|v| if v > 0.0 { v } else { 0.0 });
+                let top = if e[0] > e[1] { e[0] } else { e[1] };
+                let top = if top > e[2] { top } else { e[2] };
+                let cuboid = ((pos[0] * pos[0]) + (pos[1] * pos[1]) + (pos[2] * pos[2])).sqrt() + top.min(0.0);
+                f[l] = if g.sphere[l] { sphere } else { cuboid };
+            }
+        }
+        for l in 0..LANES {
+            grad[l] = (f[0][l] - f[1][l]) / (2.0 * delta);
+        }
+    }
+    for l in 0..g.n {
+        let v = Vec3::new(grad[0][l], grad[1][l], grad[2][l]);
+        out[g.slot[l]] = v.normalize_or_zero();
     }
 }
 

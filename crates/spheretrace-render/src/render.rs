@@ -411,6 +411,7 @@ impl Job<'_> {
         }
         let mut rays = Vec::with_capacity((PACKET_TILE * PACKET_TILE) as usize);
         let mut marches = Vec::with_capacity(rays.capacity());
+        let mut normals = Vec::with_capacity(rays.capacity());
         let mut shadows = PacketShadows::default();
         for sy in (0..tile.h).step_by(PACKET_TILE as usize) {
             for sx in (0..tile.w).step_by(PACKET_TILE as usize) {
@@ -433,15 +434,23 @@ impl Job<'_> {
                         rays.extend((x0..x1).map(|i| self.camera.ray(i as f32 + fx, j as f32 + fy)));
                     }
                     tracer.trace(&rays, &params, &mut marches);
+                    match shader.settings().normal {
+                        NormalMethod::Central { delta } => tracer.normals(&rays, &marches, delta, &mut normals),
+                        NormalMethod::Tetrahedron { .. } => {
+                            normals.clear();
+                            normals.resize(rays.len(), Vec3::NAN);
+                        }
+                    }
                     if shade {
-                        shadows.trace(&mut shader, &mut tracer, &rays, &marches);
+                        shadows.trace(&mut shader, &mut tracer, &rays, &marches, &normals);
                     }
                     let row = (x1 - x0) as usize;
                     for (k, (ray, m)) in rays.iter().zip(&marches).enumerate() {
                         let s = if shade {
                             shader.sample(ray, m, shadows.surfaces[k].as_ref(), true, Some(shadows.of(k)))
                         } else {
-                            shader.finish(ray, m, false, self.geometry)
+                            let surface = shader.surface_given(ray, m, self.geometry, normals[k]);
+                            shader.sample(ray, m, surface.as_ref(), false, None)
                         };
                         stats.primary_rays += 1;
                         stats.primary_steps += s.steps as u64;
@@ -561,7 +570,15 @@ struct PacketShadows {
 }
 
 impl PacketShadows {
-    fn trace(&mut self, shader: &mut Shader<'_>, tracer: &mut PacketTracer<'_>, rays: &[Ray], marches: &[March]) {
+    /// `normals` as from [`PacketTracer::normals`].
+    fn trace(
+        &mut self,
+        shader: &mut Shader<'_>,
+        tracer: &mut PacketTracer<'_>,
+        rays: &[Ray],
+        marches: &[March],
+        normals: &[Vec3],
+    ) {
         let mode = shader.settings().shadows;
         let soft = matches!(mode, ShadowMode::SoftClassic | ShadowMode::SoftImproved);
         self.surfaces.clear();
@@ -570,8 +587,8 @@ impl PacketShadows {
         self.soft.clear();
         self.slots.clear();
         self.points.clear();
-        for (ray, m) in rays.iter().zip(marches) {
-            let s = shader.surface_of(ray, m, false);
+        for ((ray, m), &n) in rays.iter().zip(marches).zip(normals) {
+            let s = shader.surface_given(ray, m, false, n);
             let start = self.vis.len();
             if let Some(s) = &s {
                 shader.occlusion_points(s, &mut self.points);

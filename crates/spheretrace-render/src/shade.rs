@@ -415,11 +415,21 @@ impl<'a> Shader<'a> {
     /// The surface point, normal and material (unless `geometry`) where
     /// the march `m` of `ray` hit; `None` for a miss.
     pub(crate) fn surface_of(&mut self, ray: &Ray, m: &March, geometry: bool) -> Option<Surface> {
+        self.surface_given(ray, m, geometry, Vec3::NAN)
+    }
+
+    /// [`Shader::surface_of`] with the unit normal by central differences
+    /// already known, unless it is NaN ([`crate::packet::PacketTracer::normals`]).
+    pub(crate) fn surface_given(&mut self, ray: &Ray, m: &March, geometry: bool, normal: Vec3) -> Option<Surface> {
         if !m.is_hit() {
             return None;
         }
         let position = ray.at(m.t);
-        let (mut normal, material) = self.field.surface(position, self.settings.normal, !geometry, m.winner);
+        let (mut normal, material) = if normal.is_nan() {
+            self.field.surface(position, self.settings.normal, !geometry, m.winner)
+        } else {
+            self.field.surface_given(position, normal, !geometry, m.winner)
+        };
         if normal == Vec3::ZERO {
             normal = -ray.dir;
         }
