@@ -241,12 +241,12 @@ unsafe fn normals_avx2(data: &PreparedField, rays: &[Ray], marches: &[March], de
 
 /// Up to eight hits for [`normals_lanes`]: the point `q = p + offset` in
 /// the primitive's frame, its size (the radius in `size[0]`, or the half
-/// extents) and whether it is a sphere.
+/// extents) and whether it is a sphere (`u32::MAX`) or a box (0).
 #[derive(Clone, Copy, Default)]
 struct NormalLanes {
     q: [Lanes; 3],
     size: [Lanes; 3],
-    sphere: [bool; LANES],
+    sphere: [u32; LANES],
     slot: [usize; LANES],
     n: usize,
 }
@@ -261,8 +261,8 @@ fn normals_impl(data: &PreparedField, rays: &[Ray], marches: &[March], delta: f3
             continue;
         }
         let (o, size, sphere) = match &data.children[m.winner as usize].bound {
-            ChildBound::Translated(o, Primitive::Sphere(s)) => (*o, Vec3::new(s.radius, 0.0, 0.0), true),
-            ChildBound::Translated(o, Primitive::Cuboid(b)) => (*o, b.half, false),
+            ChildBound::Translated(o, Primitive::Sphere(s)) => (*o, Vec3::new(s.radius, 0.0, 0.0), u32::MAX),
+            ChildBound::Translated(o, Primitive::Cuboid(b)) => (*o, b.half, 0),
             _ => continue,
         };
         // As `Field::surface`: the hit point, then the primitive's frame.
@@ -289,26 +289,29 @@ fn normals_impl(data: &PreparedField, rays: &[Ray], marches: &[March], delta: f3
 #[allow(clippy::needless_range_loop)] // lane loops, as elsewhere
 fn normals_lanes(g: &NormalLanes, delta: f32, out: &mut [Vec3]) {
     let mut grad = [[0.0; LANES]; 3];
-    for (a, grad) in grad.iter_mut().enumerate() {
+    for a in 0..3 {
         let mut f = [[0.0; LANES]; 2];
-        for (f, h) in f.iter_mut().zip([delta, -delta]) {
+        for (side, h) in [delta, -delta].into_iter().enumerate() {
+            // `q ± dx` with `dx = delta·e_a`: the other components gain
+            // +0.0 here where `q - dx` subtracts 0.0, which differ only in
+            // the sign of a zero and so in no value below (squares and
+            // absolute values).
+            let mut dx = [0.0; 3];
+            dx[a] = h;
             for l in 0..LANES {
-                // `q ± delta·e_a`: the other components gain ±0.0, as in
-                // `p + dx`, which changes no value below (squares and
-                // absolute values).
-                let mut x = [g.q[0][l], g.q[1][l], g.q[2][l]];
-                x[a] += h;
-                let sphere = ((x[0] * x[0]) + (x[1] * x[1]) + (x[2] * x[2])).sqrt() - g.size[0][l];
-                let e = [x[0].abs() - g.size[0][l], x[1].abs() - g.size[1][l], x[2].abs() - g.size[2][l]];
-                let pos = e.map(|v| if v > 0.0 { v } else { 0.0 });
-                let top = if e[0] > e[1] { e[0] } else { e[1] };
-                let top = if top > e[2] { top } else { e[2] };
-                let cuboid = ((pos[0] * pos[0]) + (pos[1] * pos[1]) + (pos[2] * pos[2])).sqrt() + top.min(0.0);
-                f[l] = if g.sphere[l] { sphere } else { cuboid };
+                let (x, y, z) = (g.q[0][l] + dx[0], g.q[1][l] + dx[1], g.q[2][l] + dx[2]);
+                let sphere = ((x * x) + (y * y) + (z * z)).sqrt() - g.size[0][l];
+                let (ex, ey, ez) = (x.abs() - g.size[0][l], y.abs() - g.size[1][l], z.abs() - g.size[2][l]);
+                let (px, py, pz) =
+                    (if ex > 0.0 { ex } else { 0.0 }, if ey > 0.0 { ey } else { 0.0 }, if ez > 0.0 { ez } else { 0.0 });
+                let top = if ex > ey { ex } else { ey };
+                let top = if top > ez { top } else { ez };
+                let cuboid = ((px * px) + (py * py) + (pz * pz)).sqrt() + top.min(0.0);
+                f[side][l] = if g.sphere[l] != 0 { sphere } else { cuboid };
             }
         }
         for l in 0..LANES {
-            grad[l] = (f[0][l] - f[1][l]) / (2.0 * delta);
+            grad[a][l] = (f[0][l] - f[1][l]) / (2.0 * delta);
         }
     }
     for l in 0..g.n {
