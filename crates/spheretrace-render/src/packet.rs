@@ -50,7 +50,7 @@ use crate::cull::{self, ChildLanes};
 use crate::march::Field;
 use crate::march::{is_plain_step, ChildBound, March, MarchParams, Next, Plain, PreparedField, Tracer};
 use crate::scene::Epsilon;
-use crate::shade::{soft_shadow_start, ShadowRay, SoftShadow};
+use crate::shade::{soft_shadow_start, ShadowRay, SoftShadow, SoftShadowLanes};
 
 /// A candidate of the current packet: a child and the lanes it matters to
 /// (`u32::MAX` in the lanes whose live ray needs it, 0 elsewhere: masks
@@ -457,8 +457,7 @@ fn soft_shadows_impl(
     pt.shadow_lists = lists;
 
     let mut lane_ray = [NONE; LANES];
-    let mut marches = [SoftShadow::new(0.0); LANES];
-    let mut ends = [0.0; LANES];
+    let mut marches = SoftShadowLanes::default();
     let mut lane_rays = LaneRays::default();
     let mut next_in_queue = 0;
     let mut live = 0u8;
@@ -470,10 +469,10 @@ fn soft_shadows_impl(
             }
             let r = pt.queue[next_in_queue];
             next_in_queue += 1;
-            let ray = &rays[r as usize].0.ray;
+            let (sray, k) = &rays[r as usize];
             let (t, t1, _, _) = pt.segments[r as usize];
-            (marches[l], ends[l]) = (SoftShadow::new(t), t1);
-            lane_rays.set(l, ray);
+            marches.start(l, sray, *k, t, t1);
+            lane_rays.set(l, &sray.ray);
             lane_ray[l] = r;
             live |= 1 << l;
             fresh |= 1 << l;
@@ -484,20 +483,18 @@ fn soft_shadows_impl(
         if fresh != 0 && culling {
             set_lanes(pt, &lane_ray, fresh, live, words);
         }
-        let p = lane_rays.at(&marches.map(|m| m.t));
+        let p = lane_rays.at(&marches.t);
         pt.evaluations += live.count_ones() as u64;
         let (h, _) = eval_packet(pt, &p);
-        let mut rest = live;
-        while rest != 0 {
-            let l = rest.trailing_zeros() as usize;
-            rest &= rest - 1;
-            let (sray, k) = &rays[lane_ray[l] as usize];
-            if let Some(v) = marches[l].feed(h[l], sray, *k, improved, ends[l]) {
-                out[lane_ray[l] as usize] = v;
-                live &= !(1 << l);
-                lane_ray[l] = NONE;
-                free_lane(pt, l);
-            }
+        let mut vis = [0.0; LANES];
+        let mut done = marches.feed(&h, improved, &mut vis) & live;
+        while done != 0 {
+            let l = done.trailing_zeros() as usize;
+            done &= done - 1;
+            out[lane_ray[l] as usize] = vis[l];
+            live &= !(1 << l);
+            lane_ray[l] = NONE;
+            free_lane(pt, l);
         }
     }
     (pt.tile, pt.packet, pt.slots, pt.masks) = saved;

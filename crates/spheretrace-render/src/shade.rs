@@ -254,6 +254,88 @@ impl SoftShadow {
     }
 }
 
+/// Eight [`SoftShadow`] marches side by side, structure of arrays, with
+/// [`SoftShadow::feed`]'s arithmetic lane by lane and no branches.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct SoftShadowLanes {
+    pub t: [f32; 8],
+    res: [f32; 8],
+    ph: [f32; 8],
+    steps: [u32; 8],
+    /// Each lane's ray: its threshold, step limit, factor `k` and end.
+    threshold: [f32; 8],
+    max_steps: [u32; 8],
+    k: [f32; 8],
+    t1: [f32; 8],
+}
+
+impl Default for SoftShadowLanes {
+    fn default() -> Self {
+        SoftShadowLanes {
+            t: [0.0; 8],
+            res: [1.0; 8],
+            ph: [f32::INFINITY; 8],
+            steps: [0; 8],
+            threshold: [0.0; 8],
+            max_steps: [0; 8],
+            k: [0.0; 8],
+            t1: [0.0; 8],
+        }
+    }
+}
+
+impl SoftShadowLanes {
+    /// Starts lane `l` on `sray` with factor `k` over `[t, t1]`, as
+    /// [`SoftShadow::new`].
+    pub(crate) fn start(&mut self, l: usize, sray: &ShadowRay, k: f32, t: f32, t1: f32) {
+        let m = SoftShadow::new(t);
+        (self.t[l], self.res[l], self.ph[l], self.steps[l]) = (m.t, m.res, m.ph, m.steps);
+        (self.threshold[l], self.max_steps[l], self.k[l], self.t1[l]) = (sray.threshold, sray.max_steps, k, t1);
+    }
+
+    /// [`SoftShadow::feed`] of the values `h` in every lane: returns the
+    /// lanes whose marches are over, with their visibilities in `vis`.
+    /// Only the lanes of `live` mean anything.
+    #[inline(always)]
+    pub(crate) fn feed(&mut self, h: &[f32; 8], improved: bool, vis: &mut [f32; 8]) -> u8 {
+        let mut done = [0u32; 8];
+        for l in 0..8 {
+            let (t, h) = (self.t[l], h[l]);
+            let blocked = h < self.threshold[l];
+            let mut res = self.res[l];
+            if improved {
+                let y = if self.ph[l].is_finite() { h * h / (2.0 * self.ph[l]) } else { 0.0 };
+                let d = (h * h - y * y).max(0.0).sqrt();
+                let ty = t - y;
+                let r = res.min(self.k[l] * d / ty);
+                res = if ty > 0.0 { r } else { res };
+            } else {
+                let r = res.min(self.k[l] * h / t);
+                res = if t > 0.0 { r } else { res };
+            }
+            let dark = blocked | (res < 1e-3);
+            self.res[l] = res;
+            self.ph[l] = h;
+            let t = t + h;
+            self.t[l] = t;
+            let steps = self.steps[l] + 1;
+            self.steps[l] = steps;
+            let end = (t > self.t1[l]) | (steps >= self.max_steps[l]);
+            let mut c = res;
+            if c < 0.0 {
+                c = 0.0;
+            }
+            if c > 1.0 {
+                c = 1.0;
+            }
+            let lit = if improved { c * c * (3.0 - 2.0 * c) } else { c };
+            vis[l] = if dark { 0.0 } else { lit };
+            done[l] = ((dark | end) as u32) << l;
+        }
+        done.iter().fold(0, |a, &b| a | b) as u8
+    }
+}
+
 /// Ambient occlusion at surface point `p` with unit normal `n`, sampled at
 /// `ao.samples` points `p + i·step·n`, `i = 1..=samples`. At each one an
 /// open surface would have the field value `i·step`; the shortfall

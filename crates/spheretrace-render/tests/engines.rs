@@ -8,6 +8,7 @@ use spheretrace_core::Shape;
 use spheretrace_render::march::REFINE_TOLERANCE;
 use spheretrace_render::{
     builtin, builtin_names, render, render_geometry, Engine, Frame, MarchMode, RenderOptions, RenderStats, Scene,
+    ShadowMode,
 };
 
 /// Renders `scene` with the program engine, then the packet engine (which
@@ -106,6 +107,15 @@ fn packet_engine_gives_the_program_engines_image_exactly() {
             assert!(frame_bits(&ga) == frame_bits(&gb), "{name}: geometry renders differ");
             assert!(ga.color.iter().chain(&ga.material).all(|c| *c == Vec3::ZERO), "{name}: geometry is unshaded");
         }
+    }
+    // The other shadow modes on the default scene (the built-ins use the
+    // improved soft shadows).
+    for mode in [ShadowMode::SoftClassic, ShadowMode::Hard, ShadowMode::None] {
+        let mut scene = builtin("default").unwrap();
+        scene.settings.shadows = mode;
+        let opts = RenderOptions { width: 72, height: 40, threads: Some(2), ..RenderOptions::default() };
+        let ((a, _), (b, _)) = program_and_packet(&mut scene, &opts);
+        assert!(frame_bits(&a) == frame_bits(&b), "default, {mode:?}: the packet engine's image differs");
     }
 }
 
