@@ -463,7 +463,7 @@ fn soft_shadows_impl(
     let mut live = 0u8;
     loop {
         let mut fresh = 0u8;
-        for l in 0..LANES {
+        for (l, lane) in lane_ray.iter_mut().enumerate() {
             if live & (1 << l) != 0 || next_in_queue >= pt.queue.len() {
                 continue;
             }
@@ -473,7 +473,7 @@ fn soft_shadows_impl(
             let (t, t1, _, _) = pt.segments[r as usize];
             marches.start(l, sray, *k, t, t1);
             lane_rays.set(l, &sray.ray);
-            lane_ray[l] = r;
+            *lane = r;
             live |= 1 << l;
             fresh |= 1 << l;
         }

@@ -321,13 +321,7 @@ impl SoftShadowLanes {
             let steps = self.steps[l] + 1;
             self.steps[l] = steps;
             let end = (t > self.t1[l]) | (steps >= self.max_steps[l]);
-            let mut c = res;
-            if c < 0.0 {
-                c = 0.0;
-            }
-            if c > 1.0 {
-                c = 1.0;
-            }
+            let c = res.clamp(0.0, 1.0);
             let lit = if improved { c * c * (3.0 - 2.0 * c) } else { c };
             vis[l] = if dark { 0.0 } else { lit };
             done[l] = ((dark | end) as u32) << l;
