@@ -128,6 +128,26 @@ impl<'a> PacketTracer<'a> {
     /// `[x0, x1] × [y0, y1]` (continuous pixel coordinates) can meet
     /// within `pad` of their boxes.
     pub fn tile_candidates(&mut self, camera: &RayGenerator, (x0, y0): (f32, f32), (x1, y1): (f32, f32), pad: f32) {
+        self.tile_candidates_within(camera, (x0, y0), (x1, y1), pad, None);
+    }
+
+    /// The current tile's candidates ([`PacketTracer::tile_candidates`]), in
+    /// child order.
+    pub fn candidates(&self) -> &[u32] {
+        &self.tile
+    }
+
+    /// [`PacketTracer::tile_candidates`] among `within` (in child order),
+    /// the candidates of a rectangle containing this one, when given: the
+    /// same set, without searching the hierarchy again.
+    pub fn tile_candidates_within(
+        &mut self,
+        camera: &RayGenerator,
+        (x0, y0): (f32, f32),
+        (x1, y1): (f32, f32),
+        pad: f32,
+        within: Option<&[u32]>,
+    ) {
         self.tile.clear();
         let data = self.data;
         if data.children.is_empty() {
@@ -159,19 +179,18 @@ impl<'a> PacketTracer<'a> {
                 n.dot(far - o) >= -slack
             })
         };
-        match &data.bvh {
-            Some(bvh) => {
+        let keep = |i: u32| {
+            let (min, max) = data.boxes[i as usize];
+            !(min.is_finite() && max.is_finite()) || test(min, max)
+        };
+        match (within, &data.bvh) {
+            (Some(list), _) => self.tile.extend(list.iter().copied().filter(|&i| keep(i))),
+            (None, Some(bvh)) => {
                 self.tile.extend_from_slice(&bvh.unbounded);
                 bvh.collect(&data.boxes, test, &mut self.tile);
                 self.tile.sort_unstable();
             }
-            None => {
-                for (i, &(min, max)) in data.boxes.iter().enumerate() {
-                    if !(min.is_finite() && max.is_finite()) || test(min, max) {
-                        self.tile.push(i as u32);
-                    }
-                }
-            }
+            (None, None) => self.tile.extend((0..data.boxes.len() as u32).filter(|&i| keep(i))),
         }
         self.tile_groups.clear();
         cull::group(&data.children, &self.tile, &mut self.tile_groups);

@@ -413,11 +413,24 @@ impl Job<'_> {
         let mut marches = Vec::with_capacity(rays.capacity());
         let mut normals = Vec::with_capacity(rays.capacity());
         let mut shadows = PacketShadows::default();
+        // The whole tile's candidates first: the sub-tiles choose among
+        // them, and a geometry render of a tile that meets nothing is done.
+        let (x1, y1) = (tile.x0 + tile.w, tile.y0 + tile.h);
+        tracer.tile_candidates(&self.camera, (tile.x0 as f32, tile.y0 as f32), (x1 as f32, y1 as f32), pad);
+        if self.geometry && tracer.tile_meets_nothing() {
+            stats.primary_rays += (tile.w * tile.h) as u64 * samples.len() as u64;
+            for j in tile.y0..y1 {
+                out.put_misses(at(tile.x0, j)..at(x1, j));
+            }
+            return stats;
+        }
+        let within = tracer.candidates().to_vec();
         for sy in (0..tile.h).step_by(PACKET_TILE as usize) {
             for sx in (0..tile.w).step_by(PACKET_TILE as usize) {
                 let (x0, y0) = (tile.x0 + sx, tile.y0 + sy);
                 let (x1, y1) = ((x0 + PACKET_TILE).min(tile.x0 + tile.w), (y0 + PACKET_TILE).min(tile.y0 + tile.h));
-                tracer.tile_candidates(&self.camera, (x0 as f32, y0 as f32), (x1 as f32, y1 as f32), pad);
+                let corners = ((x0 as f32, y0 as f32), (x1 as f32, y1 as f32));
+                tracer.tile_candidates_within(&self.camera, corners.0, corners.1, pad, Some(&within));
                 if self.geometry && tracer.tile_meets_nothing() {
                     // Every ray misses without a step, and an unshaded miss
                     // is `MISS`.
