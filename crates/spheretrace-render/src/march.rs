@@ -953,6 +953,21 @@ impl Tracer {
         })
     }
 
+    /// [`Tracer::start`] for a driver that takes plain steps from the first
+    /// value on ([`MarchMode::Hart`] only): the tracer as it stands after
+    /// the first value when that value does not put the ray's origin inside
+    /// a solid, and its [`Plain`] state. Such a tracer is fed every value
+    /// as the one from `start` would be, except a negative first value when
+    /// `box_in <= t_min`: that march needs the tracer from `start`.
+    pub(crate) fn start_plain(box_in: f32, t_start: f32, t_end: f32, params: &MarchParams) -> Option<(Tracer, Plain)> {
+        if params.mode != MarchMode::Hart {
+            return None;
+        }
+        let (mut tracer, _) = Tracer::start(box_in, t_start, t_end);
+        tracer.begin_outside(params);
+        tracer.plain(params).map(|p| (tracer, p))
+    }
+
     /// Takes back the state of [`Tracer::plain`] after plain steps taken by
     /// the driver, before feeding the value at `s.t`.
     #[inline]

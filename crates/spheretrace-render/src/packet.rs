@@ -600,6 +600,8 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     let mut tracers = [Tracer::start(0.0, 0.0, 0.0).0; LANES];
     let mut st = PlainLanes::default();
     let mut plain = 0u8;
+    // Lanes at their first value whose origin may be inside a solid.
+    let mut first = 0u8;
     let mut lane_rays = LaneRays::default();
     let mut next_in_queue = 0;
     let mut live = 0u8;
@@ -616,12 +618,23 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
             next_in_queue += 1;
             let ray = &rays[r as usize];
             let (box_in, t_start, t_end, _) = pt.segments[r as usize];
-            let (tr, next) = Tracer::start(box_in, t_start, t_end);
-            tracers[l] = tr;
-            st.t[l] = match next {
-                Next::Eval(t) => t,
-                Next::Done(_) => unreachable!("a march starts with an evaluation"),
-            };
+            if let Some((tr, s)) = Tracer::start_plain(box_in, t_start, t_end, params) {
+                // Plain steps from the first value on; a negative first
+                // value at the origin goes back to `Tracer::start`.
+                tracers[l] = tr;
+                st.set(l, &s);
+                plain |= 1 << l;
+                if box_in <= params.t_min {
+                    first |= 1 << l;
+                }
+            } else {
+                let (tr, next) = Tracer::start(box_in, t_start, t_end);
+                tracers[l] = tr;
+                st.t[l] = match next {
+                    Next::Eval(t) => t,
+                    Next::Done(_) => unreachable!("a march starts with an evaluation"),
+                };
+            }
             lane_rays.set(l, ray);
             lane_ray[l] = r;
             live |= 1 << l;
@@ -639,9 +652,16 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
         let stepped = if plain & live != 0 { st.step(plain & live, &best, params) } else { 0 };
         // The rest, one lane at a time.
         let mut rest = live & !stepped;
+        let firsts = std::mem::take(&mut first);
         while rest != 0 {
             let l = rest.trailing_zeros() as usize;
             rest &= rest - 1;
+            if firsts & (1 << l) != 0 && best[l] < 0.0 {
+                // Inside a solid at the origin: `Tracer::start`'s march.
+                let (box_in, t_start, t_end, _) = pt.segments[lane_ray[l] as usize];
+                tracers[l] = Tracer::start(box_in, t_start, t_end).0;
+                plain &= !(1 << l);
+            }
             if plain & (1 << l) != 0 {
                 tracers[l].set_plain(&st.get(l));
                 plain &= !(1 << l);

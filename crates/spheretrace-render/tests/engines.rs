@@ -269,3 +269,31 @@ fn materials_agree_with_the_reference() {
         }
     }
 }
+
+/// Cameras inside solids (a big sphere around the eye, a box the eye sits
+/// in, in unions with objects outside): the packet engine, which takes
+/// plain steps from a ray's first value on, hands the rays that start
+/// inside back to the single-ray march, and its images equal the program
+/// engine's bit for bit.
+#[test]
+fn packet_engine_matches_with_the_camera_inside_a_solid() {
+    use spheretrace_core::{cuboid, sphere, union};
+    use spheretrace_render::{Camera, Projection};
+    let shells = [
+        union([sphere(1.5), cuboid(Vec3::splat(0.4)).translate(3.0, 0.0, 0.0), sphere(0.5).translate(0.0, 0.0, -3.0)]),
+        union([cuboid(Vec3::new(0.6, 0.5, 0.6)).translate(0.2, 0.0, 0.3), sphere(0.7).translate(2.5, 0.3, -1.0)]),
+    ];
+    for (n, shape) in shells.iter().enumerate() {
+        for projection in [Projection::Perspective { fov_degrees: 70.0 }, Projection::Orthographic { height: 2.0 }] {
+            let mut scene = builtin("spheres").unwrap();
+            scene.shape = shape.clone();
+            scene.camera =
+                Camera { eye: Vec3::new(0.1, 0.1, 0.2), target: Vec3::new(3.0, 0.0, -2.0), up: Vec3::Y, projection };
+            let opts = RenderOptions { width: 48, height: 32, threads: Some(2), ..RenderOptions::default() };
+            let ((a, sa), (b, sb)) = program_and_packet(&mut scene, &opts);
+            assert!(frame_bits(&a) == frame_bits(&b), "shape {n}, {projection:?}: the packet engine's image differs");
+            assert_eq!(sa.primary_steps, sb.primary_steps, "shape {n}");
+            assert!(a.depth.iter().any(|d| d.is_finite()), "shape {n}: something is seen");
+        }
+    }
+}
