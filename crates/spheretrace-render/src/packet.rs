@@ -43,7 +43,7 @@
 
 use glam::{Vec3, Vec3A};
 use spheretrace_core::primitives::Primitive;
-use spheretrace_core::program::{Backend, Evaluator, LANES};
+use spheretrace_core::program::{sphere_lanes, Backend, Evaluator, LANES};
 
 use crate::camera::{Ray, RayGenerator};
 use crate::cull::{self, ChildLanes};
@@ -54,11 +54,32 @@ use crate::shade::{soft_shadow_start, ShadowRay, SoftShadow, SoftShadowLanes};
 
 /// A candidate of the current packet: a child and the lanes it matters to
 /// (`u32::MAX` in the lanes whose live ray needs it, 0 elsewhere: masks
-/// the SIMD code can use as they are).
+/// the SIMD code can use as they are), with what a step needs of the child
+/// at hand: its box, `1/L` and, for a lone sphere, its offset and radius
+/// (evaluated without the program's dispatch).
 #[derive(Clone, Copy, Debug)]
 struct Candidate {
     child: u32,
     lanes: [u32; LANES],
+    min: [f32; 3],
+    max: [f32; 3],
+    inv_lipschitz: f32,
+    sphere: Option<(Vec3, f32)>,
+}
+
+impl Candidate {
+    fn new(data: &PreparedField, child: u32, lanes: [u32; LANES]) -> Candidate {
+        let c = &data.children[child as usize];
+        let progs = data.programs.as_ref().expect("compiled");
+        Candidate {
+            child,
+            lanes,
+            min: c.min.to_array(),
+            max: c.max.to_array(),
+            inv_lipschitz: c.inv_lipschitz,
+            sphere: progs.children[child as usize].single_sphere(),
+        }
+    }
 }
 
 /// Per-thread packet marcher over shared [`PreparedField`] data, which
@@ -369,7 +390,8 @@ fn eval_points_impl(pt: &mut PacketTracer<'_>, points: &[Vec3], out: &mut Vec<f3
     }
     // Every child on every lane (the primary candidates are kept).
     let saved = std::mem::take(&mut pt.packet);
-    pt.packet.extend((0..pt.data.children.len() as u32).map(|c| Candidate { child: c, lanes: [u32::MAX; LANES] }));
+    let data = pt.data;
+    pt.packet.extend((0..data.children.len() as u32).map(|c| Candidate::new(data, c, [u32::MAX; LANES])));
     for chunk in points.chunks(LANES) {
         let mut p = [[0.0; LANES]; 3];
         for l in 0..LANES {
@@ -470,7 +492,7 @@ fn soft_shadows_impl(
         }
     }
     for (k, &c) in pt.tile.iter().enumerate() {
-        pt.packet.push(Candidate { child: c, lanes: [0; LANES] });
+        pt.packet.push(Candidate::new(pt.data, c, [0; LANES]));
         pt.slots.push(k as u32);
     }
     pt.shadow_lists = lists;
@@ -584,7 +606,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     if culling {
         for (k, &c) in pt.tile.iter().enumerate() {
             if needed[k / 64] & (1 << (k % 64)) != 0 {
-                pt.packet.push(Candidate { child: c, lanes: [0; LANES] });
+                pt.packet.push(Candidate::new(data, c, [0; LANES]));
                 pt.slots.push(k as u32);
             }
         }
@@ -851,19 +873,24 @@ fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes, [u32; LANES
     // with no branches, so the loops vectorise.
     let PacketTracer { evaluator, packet, .. } = pt;
     for c in packet.iter() {
-        let child = &data.children[c.child as usize];
-        let (min, max) = (child.min, child.max);
+        let (min, max) = (c.min, c.max);
         let mut need = [0u32; LANES];
         for l in 0..LANES {
-            let ex = (min.x - p[0][l]).max(p[0][l] - max.x).max(0.0);
-            let ey = (min.y - p[1][l]).max(p[1][l] - max.y).max(0.0);
-            let ez = (min.z - p[2][l]).max(p[2][l] - max.z).max(0.0);
+            let ex = (min[0] - p[0][l]).max(p[0][l] - max[0]).max(0.0);
+            let ey = (min[1] - p[1][l]).max(p[1][l] - max[1]).max(0.0);
+            let ez = (min[2] - p[2][l]).max(p[2][l] - max[2]).max(0.0);
             let d2 = ex * ex + ey * ey + ez * ez;
             let want = (best[l] > 0.0) & (d2 < best[l] * best[l]);
             need[l] = c.lanes[l] & (want as u32).wrapping_neg();
         }
         if need.iter().fold(0, |a, &x| a | x) != 0 {
-            let d = eval_child(evaluator, data, c.child as usize, p);
+            let d = match c.sphere {
+                Some((offset, radius)) => {
+                    let d = sphere_lanes(offset, radius, p);
+                    d.map(|d| d * c.inv_lipschitz)
+                }
+                None => eval_child(evaluator, data, c.child as usize, p),
+            };
             for l in 0..LANES {
                 let better = (need[l] != 0) & (d[l] < best[l]);
                 best[l] = if better { d[l] } else { best[l] };

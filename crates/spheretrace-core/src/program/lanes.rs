@@ -127,7 +127,7 @@ fn chamfer(op: BoolOp, a: &Lane, b: &Lane, k: f32) -> Lane {
 
 /// A sphere of radius `r` at `-offset`: `|p + offset| - r`.
 #[inline(always)]
-fn sphere_at(radius: f32, o: Vec3, p: &LanePoint) -> Lane {
+pub(super) fn sphere_at(radius: f32, o: Vec3, p: &LanePoint) -> Lane {
     let [x, y, z] = p;
     let mut r = [0.0; LANES];
     for i in 0..LANES {

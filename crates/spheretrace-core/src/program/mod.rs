@@ -79,6 +79,14 @@ use crate::shape::{BoolOp, Shape};
 
 pub use eval::{Backend, Evaluator};
 
+/// The value of a [`Program::single_sphere`] program at eight points:
+/// what [`Evaluator::eval_chunk`] gives for it, bit for bit (the same
+/// code).
+#[inline(always)]
+pub fn sphere_lanes(offset: Vec3, radius: f32, p: &[[f32; LANES]; 3]) -> [f32; LANES] {
+    lanes::sphere_at(radius, offset, p)
+}
+
 /// Points per SIMD chunk of a batch.
 pub const LANES: usize = 8;
 
@@ -130,6 +138,16 @@ impl Program {
     /// The instructions, in execution order.
     pub fn instructions(&self) -> &[Instr] {
         &self.0.instrs
+    }
+
+    /// `Some((offset, radius))` when the program is one sphere at an
+    /// offset, `|p + offset| - radius`: a caller can evaluate it with
+    /// [`sphere_lanes`] without the program's dispatch.
+    pub fn single_sphere(&self) -> Option<(Vec3, f32)> {
+        match &self.0.instrs[..] {
+            [Instr::PrimAt { p: 0, offset, prim: Primitive::Sphere(s), .. }] => Some((*offset, s.radius)),
+            _ => None,
+        }
     }
 
     /// Number of point registers (at least 1: `P[0]` is the input).
