@@ -242,3 +242,26 @@ fn registers_are_reused_on_wide_unions() {
     assert!(prog.point_registers() <= 2, "{} point registers", prog.point_registers());
     conforms("wide union", &s, &[Vec3::new(3.0, 0.2, 0.0), Vec3::new(-1.0, 0.0, 0.0), Vec3::new(999.5, 0.0, 0.0)]);
 }
+
+/// A lone translated sphere is recognised, and `sphere_lanes` gives what
+/// the evaluator gives for its program bit for bit; other programs are
+/// not taken for one.
+#[test]
+fn lone_spheres_evaluate_as_the_program_does() {
+    use spheretrace_core::program::sphere_lanes;
+    let mut rng = Rng::new(11);
+    let mut ev = Evaluator::new();
+    for _ in 0..50 {
+        let (r, c) = (rng.range(0.01, 2.0), rng.vec3(-3.0, 3.0));
+        let prog = Program::compile(&sphere(r).translate(c.x, c.y, c.z));
+        let (offset, radius) = prog.single_sphere().expect("a lone sphere");
+        let pts = points(&mut rng, LANES, 4.0);
+        let p = [0, 1, 2].map(|a| std::array::from_fn(|l| pts[l][a]));
+        let (got, want) = (sphere_lanes(offset, radius, &p), ev.eval_chunk(&prog, p));
+        assert_eq!(got.map(f32::to_bits), want.map(f32::to_bits));
+        assert_eq!(got[0], sphere(r).translate(c.x, c.y, c.z).distance(pts[0]));
+    }
+    for s in [cuboid(Vec3::ONE).translate(1.0, 0.0, 0.0), sphere(1.0).scale(2.0), sphere(1.0) | sphere(0.5)] {
+        assert!(Program::compile(&s).single_sphere().is_none(), "{s:?}");
+    }
+}
