@@ -632,10 +632,10 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     loop {
         // Refill the free lanes.
         let mut fresh = 0u8;
-        for l in 0..LANES {
-            if live & (1 << l) != 0 || next_in_queue >= pt.queue.len() {
-                continue;
-            }
+        let mut free = if next_in_queue < pt.queue.len() { !live } else { 0 };
+        while free != 0 && next_in_queue < pt.queue.len() {
+            let l = free.trailing_zeros() as usize;
+            free &= free - 1;
             let r = pt.queue[next_in_queue];
             next_in_queue += 1;
             let ray = &rays[r as usize];
