@@ -504,17 +504,17 @@ fn soft_shadows_impl(
     let mut live = 0u8;
     loop {
         let mut fresh = 0u8;
-        for (l, lane) in lane_ray.iter_mut().enumerate() {
-            if live & (1 << l) != 0 || next_in_queue >= pt.queue.len() {
-                continue;
-            }
+        let mut free = if next_in_queue < pt.queue.len() { !live } else { 0 };
+        while free != 0 && next_in_queue < pt.queue.len() {
+            let l = free.trailing_zeros() as usize;
+            free &= free - 1;
             let r = pt.queue[next_in_queue];
             next_in_queue += 1;
             let (sray, k) = &rays[r as usize];
             let (t, t1, _, _) = pt.segments[r as usize];
             marches.start(l, sray, *k, t, t1);
             lane_rays.set(l, &sray.ray);
-            *lane = r;
+            lane_ray[l] = r;
             live |= 1 << l;
             fresh |= 1 << l;
         }
