@@ -65,40 +65,46 @@ fn bench_scene(job: &BenchJob, name: &str, scene: &Scene, out: &mut dyn Write) -
         },
         job.repeat
     )?;
-    let modes: Vec<(Engine, MarchMode)> =
-        job.marches.iter().flat_map(|&m| job.engines.iter().map(move |&e| (e, m))).collect();
+    let modes: Vec<(Engine, MarchMode, bool)> = job
+        .pruning
+        .iter()
+        .flat_map(|&p| job.marches.iter().flat_map(move |&m| job.engines.iter().map(move |&e| (e, m, p))))
+        .collect();
+    // Rows without pruning are marked, as `reference-np`.
+    let label = |e: Engine, pruning: bool| format!("{}{}", e.name(), if pruning { "" } else { "-np" });
     let mut runs: Vec<Vec<(Duration, RenderStats)>> = vec![Vec::new(); modes.len()];
     for k in 1..=job.repeat {
         let mut line = format!("  run {k}/{}:", job.repeat);
-        for (i, &(engine, march)) in modes.iter().enumerate() {
+        for (i, &(engine, march, pruning)) in modes.iter().enumerate() {
             let mut scene = scene.clone();
             scene.settings.engine = engine;
             scene.settings.march = march;
+            scene.settings.pruning = pruning;
             let start = Instant::now();
             let (_, stats) =
                 if job.geometry { render_geometry(&scene, o, &|_, _| {}) } else { render(&scene, o, &|_, _| {}) }
                     .with_context(|| format!("rendering scene '{name}' failed"))?;
             let elapsed = start.elapsed();
-            line += &format!(" {} {} {}", engine.name(), march.name(), report::duration(elapsed));
+            line += &format!(" {} {} {}", label(engine, pruning), march.name(), report::duration(elapsed));
             runs[i].push((elapsed, stats));
         }
         writeln!(out, "{line}")?;
     }
     writeln!(
         out,
-        "{:<10} {:<8} {:>10} {:>14} {:>16} {:>14} {:>9}",
+        "{:<12} {:<8} {:>10} {:>14} {:>16} {:>14} {:>9}",
         "engine", "march", "median", "rays/s", "evaluations/s", "steps per ray", "time/ref"
     )?;
     let mut base = None;
-    for (runs, &(engine, march)) in runs.iter_mut().zip(&modes) {
+    for (runs, &(engine, march, pruning)) in runs.iter_mut().zip(&modes) {
         runs.sort_by_key(|(d, _)| *d);
         // The upper median for an even count: a real run, not an average.
         let (median, stats) = runs[runs.len() / 2];
         let base = *base.get_or_insert(median);
         writeln!(
             out,
-            "{:<10} {:<8} {:>10} {:>14} {:>16} {:>14} {:>9.3}",
-            engine.name(),
+            "{:<12} {:<8} {:>10} {:>14} {:>16} {:>14} {:>9.3}",
+            label(engine, pruning),
             march.name(),
             report::duration(median),
             format!("{}rays/s", report::rate(stats.primary_rays, median)),

@@ -88,9 +88,11 @@ pub struct RenderJob {
     pub output: PathBuf,
     pub aovs: Vec<AovOutput>,
     pub quiet: bool,
-    /// `--march` and `--engine` overrides, applied to every (re)loaded scene.
+    /// `--march`, `--engine` and `--no-pruning` overrides, applied to every
+    /// (re)loaded scene.
     pub march: Option<spheretrace_render::MarchMode>,
     pub engine: Option<spheretrace_render::Engine>,
+    pub pruning: Option<bool>,
     /// `--watch`: the scene file to poll, with the `--set` values to reload it with.
     pub watch: Option<(PathBuf, Vec<String>)>,
 }
@@ -108,6 +110,8 @@ pub struct BenchJob {
     pub scenes: Vec<(String, Scene)>,
     pub engines: Vec<spheretrace_render::Engine>,
     pub marches: Vec<spheretrace_render::MarchMode>,
+    /// Pruning on (`true`), off, or both, in that order.
+    pub pruning: Vec<bool>,
     pub options: RenderOptions,
     pub repeat: u32,
     pub geometry: bool,
@@ -185,7 +189,19 @@ impl RenderJob {
             "packet" => spheretrace_render::Engine::Packet,
             _ => spheretrace_render::Engine::Reference,
         });
-        Ok(RenderJob { scene_name, scene, options, output: args.output, aovs, quiet: args.quiet, march, engine, watch })
+        let pruning = args.no_pruning.then_some(false);
+        Ok(RenderJob {
+            scene_name,
+            scene,
+            options,
+            output: args.output,
+            aovs,
+            quiet: args.quiet,
+            march,
+            engine,
+            pruning,
+            watch,
+        })
     }
 }
 
@@ -226,10 +242,18 @@ impl BenchJob {
         } else {
             MarchMode::ALL.into_iter().filter(|m| args.march.iter().any(|n| n == m.name())).collect()
         };
+        let mut pruning: Vec<bool> = [true, false]
+            .into_iter()
+            .filter(|&p| args.pruning.iter().any(|n| n == if p { "on" } else { "off" }))
+            .collect();
+        if pruning.is_empty() {
+            pruning.push(true);
+        }
         Ok(BenchJob {
             scenes,
             engines,
             marches,
+            pruning,
             options,
             repeat: args.repeat,
             geometry: args.geometry,

@@ -121,6 +121,10 @@ pub struct RenderArgs {
     #[arg(long, value_name = "ENGINE", value_parser = ["reference", "program", "packet"])]
     pub engine: Option<String>,
 
+    /// Evaluate the whole shape at every step, without the hierarchy and culling that skip far objects (a slow baseline; the same image).
+    #[arg(long)]
+    pub no_pruning: bool,
+
     /// Re-render whenever the scene file changes (live preview); stop with Ctrl-C.
     ///
     /// Errors in the edited script are printed and the previous image is
@@ -279,6 +283,10 @@ pub struct BenchArgs {
     /// March modes to compare, comma-separated [default: hart,relaxed].
     #[arg(long, value_name = "MODES", value_delimiter = ',', value_parser = ["hart", "relaxed"])]
     pub march: Vec<String>,
+
+    /// Pruning settings to compare, comma-separated: on (the default) and off (every step evaluates the whole shape, the baseline of a renderer without pruning) [default: on].
+    #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = ["on", "off"])]
+    pub pruning: Vec<String>,
 
     /// Time depth-and-normal renders only (no shading, shadows or materials).
     #[arg(long)]

@@ -59,6 +59,9 @@ fn render_once(job: &RenderJob, scene: &Scene) -> Result<()> {
     if let Some(e) = job.engine {
         scene.settings.engine = e;
     }
+    if let Some(p) = job.pruning {
+        scene.settings.pruning = p;
+    }
     let scene = &scene;
     let progress = Progress::new(job.quiet);
     let start = Instant::now();

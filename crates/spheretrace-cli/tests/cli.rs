@@ -284,13 +284,61 @@ fn bench_prints_median_and_rates() {
         assert!(header.contains(needle), "{header:?} should contain {needle:?}");
     }
     // Every engine × march mode side by side, then every point evaluator.
-    for row in ["reference  hart", "program    hart", "reference  relaxed", "program    relaxed"] {
-        assert!(stdout.lines().any(|l| l.starts_with(row)), "no row {row:?} in\n{stdout}");
+    let row = |engine: &str, march: &str| {
+        stdout.lines().any(|l| {
+            let mut w = l.split_whitespace();
+            (w.next(), w.next()) == (Some(engine), Some(march))
+        })
+    };
+    for (engine, march) in
+        [("reference", "hart"), ("program", "hart"), ("reference", "relaxed"), ("program", "relaxed")]
+    {
+        assert!(row(engine, march), "no row {engine} {march} in\n{stdout}");
     }
+    assert!(!row("reference-np", "hart"), "pruning is on unless asked\n{stdout}");
     for row in ["reference", "program scalar", "program batch portable"] {
         assert!(stdout.lines().any(|l| l.trim_start().starts_with(row)), "no evaluator {row:?} in\n{stdout}");
     }
     assert!(files_in(dir.path()).is_empty(), "bench writes no file");
+}
+
+#[test]
+fn render_without_pruning_gives_the_same_hits() {
+    let dir = tempfile::tempdir().unwrap();
+    for (file, extra) in [("a.npy", None), ("b.npy", Some("--no-pruning"))] {
+        let aov = format!("depth={file}");
+        let mut args = vec!["render", "many", "--width", "24", "--height", "16", "-o", "x.png", "--aov", &aov];
+        args.extend(extra);
+        assert_success(&spheretrace(&args, dir.path()));
+    }
+    let depth = |f: &str| std::fs::read(dir.path().join(f)).unwrap();
+    // The same header; hit masks equal (depth +inf for a miss).
+    let (a, b) = (depth("a.npy"), depth("b.npy"));
+    assert_eq!(a.len(), b.len());
+    let floats = |v: &[u8]| {
+        v[v.len() - 24 * 16 * 4..].chunks(4).map(|c| f32::from_le_bytes(c.try_into().unwrap())).collect::<Vec<_>>()
+    };
+    let (fa, fb) = (floats(&a), floats(&b));
+    assert!(fa.iter().zip(&fb).all(|(x, y)| x.is_finite() == y.is_finite()));
+    assert!(fa.iter().any(|x| x.is_finite()));
+}
+
+#[test]
+fn bench_compares_pruning_on_and_off() {
+    let dir = tempfile::tempdir().unwrap();
+    let args = ["bench", "--scene", "many", "--width", "24", "--height", "16", "--repeat", "1", "--threads", "1"];
+    let out = spheretrace(
+        &[&args[..], &["--engine", "reference", "--march", "hart", "--pruning", "on,off", "--no-eval"]].concat(),
+        dir.path(),
+    );
+    assert_success(&out);
+    let stdout = String::from_utf8(out.stdout).unwrap();
+    for engine in ["reference", "reference-np"] {
+        assert!(stdout.lines().any(|l| l.split_whitespace().next() == Some(engine)), "no row {engine} in\n{stdout}");
+    }
+    let bad = spheretrace(&[&args[..], &["--pruning", "maybe"]].concat(), dir.path());
+    assert!(!bad.status.success());
+    assert!(String::from_utf8_lossy(&bad.stderr).contains("--pruning"), "the error names the option");
 }
 
 #[test]

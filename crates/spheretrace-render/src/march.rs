@@ -256,6 +256,23 @@ impl PreparedField {
         }
     }
 
+    /// [`PreparedField::new`] without pruning: no children to cull, so
+    /// every step evaluates the whole shape (its reference tree, or one
+    /// program for it when `compile`).
+    pub fn unpruned(shape: &Shape, compile: bool) -> PreparedField {
+        PreparedField {
+            shape: shape.clone(),
+            inv_lipschitz: inverse(shape.lipschitz()),
+            bounds: shape.bounds(),
+            children: Vec::new(),
+            boxes: Vec::new(),
+            groups: Vec::new(),
+            bvh: None,
+            root_materials: Vec::new(),
+            programs: compile.then(|| Programs { root: Some(Program::compile(shape)), children: Vec::new() }),
+        }
+    }
+
     pub fn shape(&self) -> &Shape {
         &self.shape
     }

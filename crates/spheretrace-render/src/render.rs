@@ -164,7 +164,12 @@ fn run(
     let lights =
         scene.lights.iter().map(PreparedLight::new).collect::<Result<Vec<_>, _>>().map_err(RenderError::BadScene)?;
     let engine = scene.settings.engine;
-    let prepared = PreparedField::new(&scene.shape, engine != Engine::Reference);
+    let compile = engine != Engine::Reference;
+    let prepared = if scene.settings.pruning {
+        PreparedField::new(&scene.shape, compile)
+    } else {
+        PreparedField::unpruned(&scene.shape, compile)
+    };
     let job = Job { scene, camera, lights, opts: *opts, prepared, packets: engine == Engine::Packet, geometry };
 
     match opts.threads {

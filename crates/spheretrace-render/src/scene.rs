@@ -134,6 +134,12 @@ pub struct Settings {
     pub engine: Engine,
     /// How primary and reflection rays step ([`MarchMode`]).
     pub march: MarchMode,
+    /// Whether steps evaluate only the objects that can matter there (the
+    /// root union's hierarchy, per-ray and per-tile culling, interval
+    /// bounds; the default). Off, every step evaluates the whole tree, as
+    /// a renderer without them would: a baseline for benchmarks and a
+    /// check that pruning changes no image beyond the refinement tolerance.
+    pub pruning: bool,
 }
 
 /// How the marcher steps along a ray.
@@ -212,6 +218,7 @@ impl Default for Settings {
             max_bounces: 2,
             engine: Engine::default(),
             march: MarchMode::default(),
+            pruning: true,
         }
     }
 }

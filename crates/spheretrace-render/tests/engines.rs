@@ -297,3 +297,37 @@ fn packet_engine_matches_with_the_camera_inside_a_solid() {
         }
     }
 }
+
+/// Pruning (the hierarchy, per-ray and per-tile culling, interval bounds)
+/// against the whole tree evaluated at every step, on every built-in
+/// scene but the 10,000-object lattice: the same hit masks, depths within
+/// the refinement tolerance, and, where the depths agree, colours within a
+/// few percent (soft shadows sample a different, still safe field along
+/// their rays).
+#[test]
+fn pruning_changes_no_image() {
+    for &name in builtin_names().iter().filter(|&&n| n != "lattice") {
+        let scene = builtin(name).unwrap();
+        for engine in [Engine::Reference, Engine::Packet] {
+            let opts = RenderOptions { width: 64, height: 40, threads: Some(2), ..RenderOptions::default() };
+            let mut scene = scene.clone();
+            scene.settings.engine = engine;
+            let (pruned, sp) = render(&scene, &opts, &|_, _| {}).unwrap();
+            scene.settings.pruning = false;
+            let (whole, sw) = render(&scene, &opts, &|_, _| {}).unwrap();
+            let label = format!("{name}, {}: pruned vs whole tree", engine.name());
+            assert_same_image(&label, &scene.shape, &whole, &pruned);
+            // Colours where the depths agree (near misses at silhouettes
+            // have no one hit point, so no one colour).
+            let mut worst = 0.0f32;
+            for i in 0..whole.depth.len() {
+                let (a, b) = (whole.depth[i], pruned.depth[i]);
+                if !a.is_finite() || (a - b).abs() <= 4.0 * REFINE_TOLERANCE * a.max(1.0) {
+                    worst = worst.max((whole.color[i] - pruned.color[i]).abs().max_element());
+                }
+            }
+            assert!(worst < 0.02, "{label}: colour differs by {worst}");
+            println!("{label}: colours within {worst}; {} vs {} field evaluations", sp.evaluations, sw.evaluations);
+        }
+    }
+}

@@ -117,6 +117,12 @@ pub static SETTINGS: MapSpec = MapSpec {
             "\"hart\"",
             "stepping: \"hart\" (plain sphere tracing) or \"relaxed\" (over-relaxed, Keinert et al. 2014)",
         ),
+        k(
+            "pruning",
+            "bool",
+            "true",
+            "evaluate only the objects near each step (true); false evaluates the whole tree every step, a baseline; same image",
+        ),
     ],
 };
 

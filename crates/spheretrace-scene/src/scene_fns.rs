@@ -332,6 +332,9 @@ fn settings(m: &Map, mut s: Settings) -> Result<Settings, HostError> {
             other => return Err(r.err("march", format!("must be \"hart\" or \"relaxed\", got \"{other}\""))),
         };
     }
+    if let Some(p) = r.bool("pruning")? {
+        s.pruning = p;
+    }
     Ok(s)
 }
 

@@ -108,6 +108,7 @@ fn settings_cover_every_key() {
             max_bounces: 4,
             engine: "program",
             march: "relaxed",
+            pruning: false,
         });
         sphere(1)
         "#,
@@ -128,6 +129,7 @@ fn settings_cover_every_key() {
             max_bounces: 4,
             engine: Engine::Program,
             march: MarchMode::Relaxed,
+            pruning: false,
         }
     );
 }
