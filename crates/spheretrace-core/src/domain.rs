@@ -289,16 +289,19 @@ pub(crate) fn repeat_min(
             continue;
         }
         let n = count.map(|n| n[i] as i32);
-        let exists = |k: i32| n.is_none_or(|n| k.abs() <= n);
+        let exists = |k: i32| n.is_none_or(|n| k.unsigned_abs() <= n.unsigned_abs());
         if !(bmin.is_finite() && bmax.is_finite()) {
             // Unbounded along the axis: own cell and the neighbour toward p
             // (a bound only if the child fits its cell).
+            // Cell indices saturate (a point a billion cells out, or at
+            // infinity, has a far-off but defined answer); the arithmetic
+            // on them saturates too.
             let id = (p[i] / c).round() as i32;
             let id = n.map_or(id, |n| id.clamp(-n, n));
             let toward = if p[i] - c * id as f32 >= 0.0 { 1 } else { -1 };
             lists[i][0] = (id, 0.0);
-            if exists(id + toward) {
-                lists[i][1] = (id + toward, 0.0);
+            if exists(id.saturating_add(toward)) {
+                lists[i][1] = (id.saturating_add(toward), 0.0);
                 lens[i] = 2;
             }
             continue;
@@ -309,7 +312,7 @@ pub(crate) fn repeat_min(
             nearest = nearest.clamp(-n, n);
         }
         // Walk outward from the nearest copy, merging both sides by distance.
-        let (mut lo, mut hi) = (nearest - 1, nearest + 1);
+        let (mut lo, mut hi) = (nearest.saturating_sub(1), nearest.saturating_add(1));
         lists[i][0] = (nearest, slab(nearest));
         let mut len = 1;
         while len < MAX_COPIES_PER_AXIS {
@@ -320,10 +323,10 @@ pub(crate) fn repeat_min(
             }
             if dl <= dh {
                 lists[i][len] = (lo, dl);
-                lo -= 1;
+                lo = lo.saturating_sub(1);
             } else {
                 lists[i][len] = (hi, dh);
-                hi += 1;
+                hi = hi.saturating_add(1);
             }
             len += 1;
         }

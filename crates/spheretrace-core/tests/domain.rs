@@ -155,3 +155,33 @@ fn displacement_lipschitz_grows_with_amplitude_and_frequency() {
     let p = Vec3::new(0.3, 0.4, 0.5);
     assert_close(d1.distance(p), s.distance(p) + 0.1 * (1.5f32.sin() * 2.0f32.sin() * 2.5f32.sin()), 1e-6, "value");
 }
+
+/// Points far out and at infinity (a ray that overshoots, a script's
+/// `eval` of a huge point) give a defined value, never an integer overflow
+/// in the cell arithmetic (a panic in debug builds): repetitions saturate
+/// their cell indices.
+#[test]
+fn repetitions_take_far_and_infinite_points() {
+    let ball = sphere(0.3);
+    let floor = spheretrace_core::plane(Vec3::Y, 0.0);
+    let limited = ball.repeat_limited(Vec3::splat(1.0), Vec3::splat(3.0));
+    let shapes = [
+        ball.repeat(Vec3::splat(1.0)),
+        limited.clone(),
+        floor.repeat(Vec3::new(2.0, 0.0, 2.0)),
+        union([ball.clone(), floor.clone()]).repeat_limited(Vec3::splat(0.5), Vec3::new(2.0, 0.0, 2.0)),
+    ];
+    for s in &shapes {
+        for v in [1e12f32, -1e12, 3e38, -3e38, f32::INFINITY, f32::NEG_INFINITY, f32::NAN] {
+            for p in [Vec3::new(v, 0.1, 0.2), Vec3::splat(v)] {
+                let d = s.distance(p);
+                if v.is_finite() {
+                    assert!(!d.is_nan(), "{s:?} at {p}: {d}");
+                }
+            }
+        }
+    }
+    // Far outside the limited array, the distance is as far.
+    assert!(limited.distance(Vec3::new(1e12, 0.0, 0.0)) > 1e11);
+    assert!(limited.distance(Vec3::new(-3e38, 0.0, 0.0)) > 1e37);
+}

@@ -528,7 +528,7 @@ fn soft_shadows_impl(
         pt.evaluations += live.count_ones() as u64;
         let (h, _) = eval_packet(pt, &p);
         let mut vis = [0.0; LANES];
-        let mut done = marches.feed(&h, improved, &mut vis) & live;
+        let mut done = marches.feed(live, &h, improved, &mut vis);
         while done != 0 {
             let l = done.trailing_zeros() as usize;
             done &= done - 1;

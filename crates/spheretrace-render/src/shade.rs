@@ -293,13 +293,15 @@ impl SoftShadowLanes {
         (self.threshold[l], self.max_steps[l], self.k[l], self.t1[l]) = (sray.threshold, sray.max_steps, k, t1);
     }
 
-    /// [`SoftShadow::feed`] of the values `h` in every lane: returns the
-    /// lanes whose marches are over, with their visibilities in `vis`.
-    /// Only the lanes of `live` mean anything.
+    /// [`SoftShadow::feed`] of the values `h` in the lanes of `live`:
+    /// returns those whose marches are over, with their visibilities in
+    /// `vis`. The other lanes keep their state (a free lane's point stays
+    /// where its last march ended, finite).
     #[inline(always)]
-    pub(crate) fn feed(&mut self, h: &[f32; 8], improved: bool, vis: &mut [f32; 8]) -> u8 {
+    pub(crate) fn feed(&mut self, live: u8, h: &[f32; 8], improved: bool, vis: &mut [f32; 8]) -> u8 {
         let mut done = [0u32; 8];
         for l in 0..8 {
+            let on = (live >> l) & 1 != 0;
             let (t, h) = (self.t[l], h[l]);
             let blocked = h < self.threshold[l];
             let mut res = self.res[l];
@@ -314,17 +316,15 @@ impl SoftShadowLanes {
                 res = if t > 0.0 { r } else { res };
             }
             let dark = blocked | (res < 1e-3);
-            self.res[l] = res;
-            self.ph[l] = h;
-            let t = t + h;
-            self.t[l] = t;
-            let steps = self.steps[l] + 1;
-            self.steps[l] = steps;
+            let (t, steps) = (t + h, self.steps[l] + 1);
+            if on {
+                (self.res[l], self.ph[l], self.t[l], self.steps[l]) = (res, h, t, steps);
+            }
             let end = (t > self.t1[l]) | (steps >= self.max_steps[l]);
             let c = res.clamp(0.0, 1.0);
             let lit = if improved { c * c * (3.0 - 2.0 * c) } else { c };
             vis[l] = if dark { 0.0 } else { lit };
-            done[l] = ((dark | end) as u32) << l;
+            done[l] = ((on & (dark | end)) as u32) << l;
         }
         done.iter().fold(0, |a, &b| a | b) as u8
     }
