@@ -1,40 +1,47 @@
 //! Packet marching: eight rays at a time, with SIMD evaluations of the
 //! compiled programs and per-tile pruning of the objects.
 //!
-//! For each 8×8 tile of the image, [`PacketTracer::tile_candidates`]
+//! For each 32×32 tile of the image, [`PacketTracer::tile_candidates`]
 //! collects from the bounding-volume hierarchy the children
 //! of the root union whose boxes (grown by the widest ε) can meet the
 //! tile's frustum: the four planes through the eye (or, orthographic, along
-//! the view direction) and the tile's pixel corners. Every ray through the
-//! tile lies inside it, supersamples included, so the objects left out
+//! the view direction) and the tile's pixel corners; each 8×8 sub-tile then
+//! keeps those of them that meet its own frustum
+//! ([`PacketTracer::tile_candidates_within`]). Every ray through a tile
+//! lies inside its frustum, supersamples included, so the objects left out
 //! cannot matter to any of them. [`PacketTracer::trace`] then marches the
-//! tile's rays eight at a time:
+//! sub-tile's rays eight at a time:
 //!
 //! 1. Each ray is clipped to the shape's box and, from the tile's
 //!    candidates, marks the children it can come near (grown box and
-//!    interval bound, `march::child_meets_segment`): exactly the set
+//!    interval bound, eight children at a time by `cull::ChildLanes`, which
+//!    decides as `march::child_meets_segment` does): exactly the set
 //!    [`Field::restrict_to_segment_list`](crate::march::Field::restrict_to_segment_list)
 //!    would give the ray alone. Rays that meet none are misses.
 //! 2. Eight lanes march eight rays; a lane whose ray is done takes the next
 //!    ray of the tile at once, so a few slow grazing rays do not hold up
 //!    the others.
 //! 3. Each step evaluates the candidates' programs on all eight lanes at
-//!    once ([`Evaluator::eval_chunk`]), with the single-ray culling rule
-//!    applied lane by lane: in child order, each child whose box is nearer
-//!    than the best value so far. A child no live lane needs is not
-//!    evaluated.
+//!    once ([`Evaluator::eval_chunk`], or inline for a lone sphere), with
+//!    the single-ray culling rule applied lane by lane: in child order,
+//!    each child whose box is nearer than the best value so far. A child
+//!    no live lane needs is not evaluated.
 //! 4. Each lane has its own [`Tracer`], the same state machine the
 //!    single-ray marcher drives, so for exact fields a lane takes the very
 //!    steps the single-ray marcher would, and the hit mask and depths
 //!    match it (the engines tests check this on every built-in scene). The
 //!    plain Hart steps outside solids, nearly all of them, are taken here
 //!    in SIMD from a structure-of-arrays copy of the tracers' state
-//!    (`march::Plain`, with the tracer's own rule `march::is_plain_step`); a lane is
-//!    handed back to its tracer for the rest (refinement, closest-approach
+//!    (`march::Plain`, with the tracer's own rule `march::is_plain_step`),
+//!    from each ray's first value on; a lane is handed back to its tracer
+//!    for the rest (a start inside a solid, refinement, closest-approach
 //!    searches, the step limit, the segment's end, relaxed steps).
-//! 5. Normals and materials at the hits come from the single-ray code
-//!    ([`Field::surface`](crate::march::Field::surface)), so the packet
-//!    engine's images are those of the single-ray engines bit for bit.
+//! 5. Normals at hits on translated spheres and boxes are computed eight
+//!    at a time (`PacketTracer::normals`) with the arithmetic of the
+//!    single-ray code; the other normals and the materials come from that
+//!    code ([`Field::surface`](crate::march::Field::surface)), so the
+//!    packet engine's images are those of the single-ray engines bit for
+//!    bit.
 //!
 //! Rays that miss the shape's box, and tiles whose frustum meets no object,
 //! cost no evaluation. The whole marcher is compiled twice, for the
