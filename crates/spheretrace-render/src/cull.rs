@@ -156,12 +156,7 @@ impl ChildLanes {
                     let c = if 0.0 > mn { 0.0 } else { mn };
                     q[k] = (if c < mx { c } else { mx }).abs();
                 }
-                let sphere = ((q[0] * q[0]) + (q[1] * q[1]) + (q[2] * q[2])).sqrt() - self.size[0][l];
-                let e = [q[0] - self.size[0][l], q[1] - self.size[1][l], q[2] - self.size[2][l]];
-                let pos = e.map(|x| if x > 0.0 { x } else { 0.0 });
-                let top = if e[0] > e[1] { e[0] } else { e[1] };
-                let top = if top > e[2] { top } else { e[2] };
-                let cuboid = ((pos[0] * pos[0]) + (pos[1] * pos[1]) + (pos[2] * pos[2])).sqrt() + top.min(0.0);
+                let (sphere, cuboid) = sphere_and_box(q, [self.size[0][l], self.size[1][l], self.size[2][l]]);
                 let dist = if (self.sphere >> l) & 1 != 0 { sphere } else { cuboid };
                 let close = dist * self.inv_lipschitz[l] < pad * (1.0 + 1e-4) + 1e-6;
                 bound[l] = (close as u32) << l;
@@ -179,6 +174,21 @@ impl ChildLanes {
         }
         keep
     }
+}
+
+/// The distances at `p` of a sphere of radius `size[0]` and of a box of
+/// half extents `size`, both centred at the origin: `Sphere::distance` and
+/// `Cuboid::distance` with glam's arithmetic, written for the lane loops
+/// to vectorise.
+#[inline(always)]
+pub(crate) fn sphere_and_box(p: [f32; 3], size: [f32; 3]) -> (f32, f32) {
+    let sphere = ((p[0] * p[0]) + (p[1] * p[1]) + (p[2] * p[2])).sqrt() - size[0];
+    let e = [p[0].abs() - size[0], p[1].abs() - size[1], p[2].abs() - size[2]];
+    let pos = e.map(|x| if x > 0.0 { x } else { 0.0 });
+    let top = if e[0] > e[1] { e[0] } else { e[1] };
+    let top = if top > e[2] { top } else { e[2] };
+    let cuboid = ((pos[0] * pos[0]) + (pos[1] * pos[1]) + (pos[2] * pos[2])).sqrt() + top.min(0.0);
+    (sphere, cuboid)
 }
 
 /// `ids` in groups of [`WIDTH`], appended to `out`.

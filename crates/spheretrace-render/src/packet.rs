@@ -346,14 +346,8 @@ fn normals_lanes(g: &NormalLanes, delta: f32, out: &mut [Vec3]) {
             let mut dx = [0.0; 3];
             dx[a] = h;
             for l in 0..LANES {
-                let (x, y, z) = (g.q[0][l] + dx[0], g.q[1][l] + dx[1], g.q[2][l] + dx[2]);
-                let sphere = ((x * x) + (y * y) + (z * z)).sqrt() - g.size[0][l];
-                let (ex, ey, ez) = (x.abs() - g.size[0][l], y.abs() - g.size[1][l], z.abs() - g.size[2][l]);
-                let (px, py, pz) =
-                    (if ex > 0.0 { ex } else { 0.0 }, if ey > 0.0 { ey } else { 0.0 }, if ez > 0.0 { ez } else { 0.0 });
-                let top = if ex > ey { ex } else { ey };
-                let top = if top > ez { top } else { ez };
-                let cuboid = ((px * px) + (py * py) + (pz * pz)).sqrt() + top.min(0.0);
+                let x = [g.q[0][l] + dx[0], g.q[1][l] + dx[1], g.q[2][l] + dx[2]];
+                let (sphere, cuboid) = cull::sphere_and_box(x, [g.size[0][l], g.size[1][l], g.size[2][l]]);
                 f[side][l] = if g.sphere[l] != 0 { sphere } else { cuboid };
             }
         }
@@ -510,21 +504,12 @@ fn soft_shadows_impl(
     let mut next_in_queue = 0;
     let mut live = 0u8;
     loop {
-        let mut fresh = 0u8;
-        let mut free = if next_in_queue < pt.queue.len() { !live } else { 0 };
-        while free != 0 && next_in_queue < pt.queue.len() {
-            let l = free.trailing_zeros() as usize;
-            free &= free - 1;
-            let r = pt.queue[next_in_queue];
-            next_in_queue += 1;
+        let fresh = refill(&pt.queue, &mut next_in_queue, &mut live, &mut lane_ray, |l, r| {
             let (sray, k) = &rays[r as usize];
             let (t, t1, _, _) = pt.segments[r as usize];
             marches.start(l, sray, *k, t, t1);
             lane_rays.set(l, &sray.ray);
-            lane_ray[l] = r;
-            live |= 1 << l;
-            fresh |= 1 << l;
-        }
+        });
         if live == 0 {
             break;
         }
@@ -638,13 +623,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     hits.clear();
     loop {
         // Refill the free lanes.
-        let mut fresh = 0u8;
-        let mut free = if next_in_queue < pt.queue.len() { !live } else { 0 };
-        while free != 0 && next_in_queue < pt.queue.len() {
-            let l = free.trailing_zeros() as usize;
-            free &= free - 1;
-            let r = pt.queue[next_in_queue];
-            next_in_queue += 1;
+        let fresh = refill(&pt.queue, &mut next_in_queue, &mut live, &mut lane_ray, |l, r| {
             let ray = &rays[r as usize];
             let (box_in, t_start, t_end, _) = pt.segments[r as usize];
             if let Some((tr, s)) = Tracer::start_plain(box_in, t_start, t_end, params) {
@@ -665,10 +644,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
                 };
             }
             lane_rays.set(l, ray);
-            lane_ray[l] = r;
-            live |= 1 << l;
-            fresh |= 1 << l;
-        }
+        });
         if live == 0 {
             break;
         }
@@ -827,6 +803,32 @@ impl LaneRays {
         }
         p
     }
+}
+
+/// Hands the next rays of `queue` (from `*next`) to the free lanes of
+/// `live`, lowest lane first, calling `start(lane, ray)` for each and
+/// recording them in `live` and `lane_ray`; returns the lanes filled.
+#[inline(always)]
+fn refill(
+    queue: &[u32],
+    next: &mut usize,
+    live: &mut u8,
+    lane_ray: &mut [u32; LANES],
+    mut start: impl FnMut(usize, u32),
+) -> u8 {
+    let mut fresh = 0u8;
+    let mut free = !*live;
+    while free != 0 && *next < queue.len() {
+        let l = free.trailing_zeros() as usize;
+        free &= free - 1;
+        let r = queue[*next];
+        *next += 1;
+        start(l, r);
+        lane_ray[l] = r;
+        fresh |= 1 << l;
+    }
+    *live |= fresh;
+    fresh
 }
 
 /// Takes lane `l` off every packet candidate (its ray is done).
