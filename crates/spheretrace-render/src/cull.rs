@@ -200,28 +200,8 @@ pub(crate) fn group(children: &[Child], ids: &[u32], out: &mut Vec<ChildLanes>) 
 mod tests {
     use super::*;
     use crate::march::{segment_meets_box, PreparedField};
+    use crate::test_rng::Rng;
     use spheretrace_core::{cuboid, plane, round_box, sphere, torus, union, Shape};
-
-    /// SplitMix64.
-    struct Rng(u64);
-
-    impl Rng {
-        fn next(&mut self) -> u64 {
-            self.0 = self.0.wrapping_add(0x9e37_79b9_7f4a_7c15);
-            let mut z = self.0;
-            z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
-            z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
-            z ^ (z >> 31)
-        }
-
-        fn f(&mut self, lo: f32, hi: f32) -> f32 {
-            lo + (hi - lo) * (self.next() >> 40) as f32 / (1u64 << 24) as f32
-        }
-
-        fn v(&mut self, r: f32) -> Vec3 {
-            Vec3::new(self.f(-r, r), self.f(-r, r), self.f(-r, r))
-        }
-    }
 
     /// Children of every bound kind: translated spheres and boxes (lanes),
     /// round boxes and tight trees (the scalar fallback), boxes only

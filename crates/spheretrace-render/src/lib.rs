@@ -34,6 +34,8 @@ pub mod render;
 pub mod scene;
 pub mod scenes;
 pub mod shade;
+#[cfg(test)]
+mod test_rng;
 
 pub use camera::{Ray, RayGenerator};
 pub use frame::{Aov, Frame};

@@ -41,7 +41,7 @@
 use std::borrow::Cow;
 
 use glam::{Vec3, Vec3A};
-use spheretrace_core::primitives::Primitive;
+use spheretrace_core::primitives::{Plane, Primitive};
 use spheretrace_core::program::{Evaluator, Program};
 use spheretrace_core::{Aabb, Material, Node, Shape};
 
@@ -522,6 +522,24 @@ impl<'a> Field<'a> {
     /// (no restriction, or its fallback to the hierarchy).
     pub(crate) fn restriction(&self) -> Option<&[u32]> {
         (self.culling && self.restricted).then_some(&self.active[..])
+    }
+
+    /// The half-space the current restriction is left with, when it is its
+    /// only object: a plane primitive (under material tags) and its `1/L`,
+    /// so that [`Field::distance`] is `plane.distance(p)·(1/L)` there.
+    pub(crate) fn lone_plane(&self) -> Option<(Plane, f32)> {
+        let &[c] = self.restriction()? else {
+            return None;
+        };
+        let child = &self.data.children[c as usize];
+        let mut s = &child.shape;
+        while let Node::Material { shape, .. } = s.node() {
+            s = shape;
+        }
+        match s.node() {
+            Node::Primitive(Primitive::Plane(plane)) => Some((*plane, child.inv_lipschitz)),
+            _ => None,
+        }
     }
 
     /// Whether the current restriction left no object at all: the segment

@@ -447,7 +447,7 @@ fn soft_shadows_impl(
     lists.clear();
     let mut ranges = Vec::with_capacity(rays.len());
     for (r, (sray, k)) in rays.iter().enumerate() {
-        let Some((t, t1)) = soft_shadow_start(field, sray, *k) else {
+        let Some((t, t1)) = soft_shadow_start(field, sray, *k, improved) else {
             pt.segments.push((0.0, 0.0, 0.0, 0.0));
             ranges.push(0..0);
             continue;

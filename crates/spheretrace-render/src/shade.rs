@@ -33,6 +33,7 @@
 //! light.
 
 use glam::Vec3;
+use spheretrace_core::primitives::Plane;
 use spheretrace_core::Material;
 
 use crate::camera::{Footprint, Ray};
@@ -171,7 +172,7 @@ fn hard_shadow_segment(field: &mut Field<'_>, sray: &ShadowRay, mut t: f32, t1: 
 /// Soft shadow, classic (`improved = false`) or improved form; see the
 /// module docs.
 pub fn soft_shadow(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bool) -> f32 {
-    let Some((t, t1)) = soft_shadow_start(field, sray, k) else {
+    let Some((t, t1)) = soft_shadow_start(field, sray, k, improved) else {
         return 1.0;
     };
     let mut m = SoftShadow::new(t);
@@ -188,7 +189,7 @@ pub fn soft_shadow(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bo
 /// The segment `[t, t1]` a soft shadow marches, with `field` restricted to
 /// the objects that can matter there; `None` (and no restriction) when the
 /// light is fully visible without a step.
-pub(crate) fn soft_shadow_start(field: &mut Field<'_>, sray: &ShadowRay, k: f32) -> Option<(f32, f32)> {
+pub(crate) fn soft_shadow_start(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bool) -> Option<(f32, f32)> {
     // The penumbra test k·h/t < 1 can only fire within t/k of the surface.
     // Where the ray leaves the box at t_exit, that is t_exit/k: pad the box
     // by as much and stop there. (Farther out, h grows with the distance to
@@ -200,11 +201,50 @@ pub(crate) fn soft_shadow_start(field: &mut Field<'_>, sray: &ShadowRay, k: f32)
         return None;
     }
     field.restrict_to_segment(&sray.ray, t, t1, (t1 / k).min(1e6));
-    if field.restricted_to_nothing() {
+    let lit = field.restricted_to_nothing()
+        || field.lone_plane().is_some_and(|(plane, inv_l)| plane_keeps_lit(&plane, inv_l, sray, k, improved, t));
+    if lit {
         field.unrestrict();
         return None;
     }
     Some((t, t1))
+}
+
+/// Whether a soft shadow whose only object is the half-space `plane`
+/// (field value `h = plane.distance(p)·inv_l`) stays fully lit along
+/// `sray` from `t0`, so that its march would return exactly 1. This spares
+/// the march of most shadow rays leaving the ground, a dozen steps or more
+/// each that only climb away from it.
+///
+/// Along the ray `h(t) = h(0) + s·t` with `s = (n·dir)·inv_l`. When the ray
+/// climbs (`s > 0`) from an origin outside (`h(0) >= 0`), every sample has
+/// `h >= h(t0)`, so none blocks if `h(t0)` is above the threshold, and
+/// `h >= s·t`, so the classic term `k·h/t` is at least `k·s`. Between the
+/// improved estimate's samples, a step of `ph` (the last value) makes
+/// `h = (1 + s)·ph`, so `y = h²/(2ph) = (1 + s)·h/2`,
+/// `d = √(h² − y²) = h·√(1 − (1 + s)²/4)` and `t − y <= h/s − y`: its term
+/// `k·d/(t − y)` is at least `k·s·√(3 + s) / (√(1 − s)·(2 + s))`, and its
+/// first one is the classic term. Both must be at least 1.25 (well clear of
+/// 1, for the rounding of the samples); the improved bound is used only
+/// for `s <= 0.9`, where `h² − y²` keeps its digits.
+fn plane_keeps_lit(plane: &Plane, inv_l: f32, sray: &ShadowRay, k: f32, improved: bool, t0: f32) -> bool {
+    let s = plane.normal.dot(sray.ray.dir) * inv_l;
+    let at_origin = plane.distance(sray.ray.origin) * inv_l;
+    let p0 = sray.ray.at(t0);
+    let h0 = plane.distance(p0) * inv_l;
+    let rounding = 1e-5 * (1.0 + p0.abs().max_element() + plane.offset.abs());
+    if !(s > 0.0 && at_origin >= 0.0 && h0 >= 1.25 * sray.threshold + rounding && k.is_finite()) {
+        return false;
+    }
+    let bound = if improved {
+        if s > 0.9 {
+            return false;
+        }
+        (k * s).min(k * s * (3.0 + s).sqrt() / ((1.0 - s).sqrt() * (2.0 + s)))
+    } else {
+        k * s
+    };
+    bound >= 1.25
 }
 
 /// The march of a soft shadow as a state machine: the field is wanted at
@@ -713,5 +753,77 @@ impl<'a> Shader<'a> {
             color = apply_fog(color, fog, s.t);
         }
         color.max(Vec3::ZERO)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_rng::Rng;
+    use spheretrace_core::{plane, sphere};
+
+    /// The march `soft_shadow` takes, over the plane's values alone.
+    fn march_over_plane(plane: &Plane, sray: &ShadowRay, k: f32, improved: bool, t0: f32, t1: f32) -> f32 {
+        let mut m = SoftShadow::new(t0);
+        loop {
+            let h = plane.distance(sray.ray.at(m.t));
+            if let Some(v) = m.feed(h, sray, k, improved, t1) {
+                return v;
+            }
+        }
+    }
+
+    #[test]
+    fn rays_the_plane_keeps_lit_march_to_exactly_one() {
+        let mut rng = Rng(11);
+        let (mut kept, mut dimmed) = (0, 0);
+        for i in 0..20_000 {
+            let n = rng.v(1.0).try_normalize().unwrap_or(Vec3::Y);
+            let plane = Plane { normal: n, offset: rng.f(-3.0, 3.0) };
+            // A surface point, then the shadow ray's origin off it by the bias.
+            let on = rng.v(10.0);
+            let on = on - n * plane.distance(on);
+            let bias = rng.f(1e-3, 1e-2);
+            let dir = rng.v(1.0).try_normalize().unwrap_or(n);
+            // Rays climbing away from the plane, some of them nearly along it.
+            let dir = if dir.dot(n) < 0.0 { dir - 2.0 * dir.dot(n) * n } else { dir };
+            let sray = ShadowRay {
+                ray: Ray { origin: on + bias * n, dir },
+                t_max: rng.f(1.0, 60.0),
+                max_steps: 128,
+                threshold: 0.5 * bias,
+            };
+            let k = rng.f(1.0, 30.0);
+            let improved = i % 2 == 0;
+            let v = march_over_plane(&plane, &sray, k, improved, 0.0, sray.t_max);
+            if plane_keeps_lit(&plane, 1.0, &sray, k, improved, 0.0) {
+                assert_eq!(v, 1.0, "ray {i}: {sray:?}, k = {k}, improved = {improved}");
+                kept += 1;
+            } else if v < 1.0 {
+                dimmed += 1;
+            }
+        }
+        // Both sides were exercised: most rays are kept, and the march dims
+        // others (which a looser test would wrongly keep).
+        assert!(kept > 10_000 && dimmed > 500, "kept {kept}, dimmed {dimmed}");
+    }
+
+    #[test]
+    fn a_shadow_ray_over_the_ground_alone_costs_no_evaluation() {
+        let shape = plane(Vec3::Y, 0.0) | sphere(0.5).translate(0.0, 1.0, 0.0);
+        let mut field = Field::new(&shape);
+        let sray = |x: f32| ShadowRay {
+            ray: Ray { origin: Vec3::new(x, 1e-3, 0.0), dir: Vec3::new(0.6, 0.8, 0.0) },
+            t_max: f32::INFINITY,
+            max_steps: 128,
+            threshold: 5e-4,
+        };
+        // Far from the sphere: lit, without a step.
+        let before = field.evaluations();
+        assert_eq!(soft_shadow(&mut field, &sray(5.0), 16.0, true), 1.0);
+        assert_eq!(field.evaluations(), before);
+        // Under it: marched, and dark.
+        assert_eq!(soft_shadow(&mut field, &sray(-0.6), 16.0, true), 0.0);
+        assert!(field.evaluations() > before);
     }
 }
