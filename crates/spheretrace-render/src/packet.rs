@@ -892,19 +892,17 @@ fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes, [u32; LANES
             let want = (best[l] > 0.0) & (d2 < best[l] * best[l]);
             need[l] = c.lanes[l] & (want as u32).wrapping_neg();
         }
-        if need.iter().fold(0, |a, &x| a | x) != 0 {
-            let d = match c.sphere {
-                Some((offset, radius)) => {
-                    let d = sphere_lanes(offset, radius, p);
-                    d.map(|d| d * c.inv_lipschitz)
-                }
-                None => eval_child(evaluator, data, c.child as usize, p),
-            };
-            for l in 0..LANES {
-                let better = (need[l] != 0) & (d[l] < best[l]);
-                best[l] = if better { d[l] } else { best[l] };
-                winner[l] = if better { c.child } else { winner[l] };
-            }
+        // A lone sphere costs less than a mispredicted branch: evaluate it
+        // on every lane, and let `need` pick.
+        let d = match c.sphere {
+            Some((offset, radius)) => sphere_lanes(offset, radius, p).map(|d| d * c.inv_lipschitz),
+            None if need.iter().fold(0, |a, &x| a | x) != 0 => eval_child(evaluator, data, c.child as usize, p),
+            None => continue,
+        };
+        for l in 0..LANES {
+            let better = (need[l] != 0) & (d[l] < best[l]);
+            best[l] = if better { d[l] } else { best[l] };
+            winner[l] = if better { c.child } else { winner[l] };
         }
     }
     (best, winner)
