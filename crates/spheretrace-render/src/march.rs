@@ -458,6 +458,7 @@ impl<'a> Field<'a> {
     /// When more than a few dozen children qualify (a soft shadow's wide
     /// penumbra pad), the field searches the whole hierarchy instead, which
     /// is cheaper per step and just as safe.
+    #[inline(always)]
     pub fn restrict_to_segment(&mut self, ray: &Ray, t0: f32, t1: f32, pad: f32) {
         self.restrict(ray, t0, t1, pad, true);
     }
@@ -472,6 +473,7 @@ impl<'a> Field<'a> {
         self.restrict(ray, t0, t1, pad, false);
     }
 
+    #[inline(always)]
     fn restrict(&mut self, ray: &Ray, t0: f32, t1: f32, pad: f32, fallback: bool) {
         if !self.culling {
             return;

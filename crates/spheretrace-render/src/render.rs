@@ -575,9 +575,11 @@ struct PacketShadows {
     /// Per ray, its range of `vis`.
     ranges: Vec<(usize, usize)>,
     vis: Vec<f32>,
+    /// The unshadowed term of each light of `vis`.
+    direct: Vec<Vec3>,
     /// Scratch: one surface's shadow rays; the soft ones of the packet and
     /// where their visibilities go.
-    lights: Vec<(ShadowRay, Option<f32>)>,
+    lights: Vec<(ShadowRay, Option<f32>, Vec3)>,
     soft: Vec<(ShadowRay, f32)>,
     slots: Vec<usize>,
     soft_vis: Vec<f32>,
@@ -602,6 +604,7 @@ impl PacketShadows {
         self.surfaces.clear();
         self.ranges.clear();
         self.vis.clear();
+        self.direct.clear();
         self.soft.clear();
         self.slots.clear();
         self.points.clear();
@@ -612,7 +615,8 @@ impl PacketShadows {
                 shader.occlusion_points(s, &mut self.points);
                 self.lights.clear();
                 shader.shadow_rays(ray, s, &mut self.lights);
-                for &(sray, k) in &self.lights {
+                for &(sray, k, direct) in &self.lights {
+                    self.direct.push(direct);
                     match k {
                         Some(k) if soft => {
                             self.slots.push(self.vis.len());
@@ -646,7 +650,7 @@ impl PacketShadows {
     /// The visibilities of ray `k`'s lights.
     fn of(&self, k: usize) -> Traced<'_> {
         let (a, b) = self.ranges[k];
-        Traced { vis: &self.vis[a..b], ao: self.ao[k] }
+        Traced { vis: &self.vis[a..b], direct: &self.direct[a..b], ao: self.ao[k] }
     }
 }
 

@@ -126,6 +126,7 @@ pub fn visibility(field: &mut Field<'_>, sray: &ShadowRay, mode: ShadowMode, k: 
 }
 
 /// The part `[t0, t1]` of the shadow ray inside the box padded by `pad`.
+#[inline(always)]
 fn shadow_interval(field: &Field<'_>, sray: &ShadowRay, pad: f32) -> Option<(f32, f32)> {
     let (b0, b1) = field.bounds().pad(pad).ray_interval(sray.ray.origin, sray.ray.dir)?;
     let t0 = b0.max(0.0);
@@ -188,7 +189,9 @@ pub fn soft_shadow(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bo
 
 /// The segment `[t, t1]` a soft shadow marches, with `field` restricted to
 /// the objects that can matter there; `None` (and no restriction) when the
-/// light is fully visible without a step.
+/// light is fully visible without a step. Inlined, so that the packet
+/// marcher's copy is compiled for its SIMD target too.
+#[inline(always)]
 pub(crate) fn soft_shadow_start(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bool) -> Option<(f32, f32)> {
     // The penumbra test k·h/t < 1 can only fire within t/k of the surface.
     // Where the ray leaves the box at t_exit, that is t_exit/k: pad the box
@@ -460,7 +463,10 @@ pub struct PixelSample {
 /// occlusion ([`occlusion_points`]).
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct Traced<'v> {
+    /// The visibilities of the lights that add something, in light order,
+    /// and their unshadowed terms ([`Shader::shadow_rays`]).
     pub vis: &'v [f32],
+    pub direct: &'v [Vec3],
     pub ao: f32,
 }
 
@@ -660,11 +666,11 @@ impl<'a> Shader<'a> {
 
     /// The shadow rays [`Shader::shade`] traces for the lights at surface
     /// `s` (not those of its reflections), with each light's soft-shadow
-    /// factor, in light order.
-    pub(crate) fn shadow_rays(&self, ray: &Ray, s: &Surface, out: &mut Vec<(ShadowRay, Option<f32>)>) {
+    /// factor and unshadowed term, in light order.
+    pub(crate) fn shadow_rays(&self, ray: &Ray, s: &Surface, out: &mut Vec<(ShadowRay, Option<f32>, Vec3)>) {
         for light in self.lights {
-            if let Some((_, sray)) = self.light_at(light, ray, s) {
-                out.push((sray, light.k));
+            if let Some((direct, sray)) = self.light_at(light, ray, s) {
+                out.push((sray, light.k, direct));
             }
         }
     }
@@ -720,17 +726,19 @@ impl<'a> Shader<'a> {
         };
         let mut color = settings.ambient * m.ambient * m.color * ao;
 
-        let mut lit = 0;
-        for light in self.lights {
-            let Some((direct, sray)) = self.light_at(light, ray, s) else {
-                continue;
-            };
-            let v = match traced {
-                Some(t) => t.vis[lit],
-                None => visibility(&mut self.field, &sray, settings.shadows, light.k),
-            };
-            lit += 1;
-            color += v * direct;
+        match traced {
+            Some(t) => {
+                for (&v, &direct) in t.vis.iter().zip(t.direct) {
+                    color += v * direct;
+                }
+            }
+            None => {
+                for light in self.lights {
+                    if let Some((direct, sray)) = self.light_at(light, ray, s) {
+                        color += visibility(&mut self.field, &sray, settings.shadows, light.k) * direct;
+                    }
+                }
+            }
         }
 
         if m.reflectivity > 0.0 && bounces > 0 {
