@@ -141,6 +141,8 @@ pub(crate) struct Child {
     pub shape: Shape,
     /// How [`child_meets_segment`] bounds this child over a stretch of ray.
     pub bound: ChildBound,
+    /// The child is this plane primitive (under material tags).
+    pub plane: Option<Plane>,
 }
 
 /// `Shape::gradient_central` of the field `f`: the same formula.
@@ -175,6 +177,18 @@ impl ChildBound {
         } else {
             ChildBound::Box
         }
+    }
+}
+
+/// `Some(plane)` when `shape` (under material tags) is a plane primitive.
+fn lone_plane(shape: &Shape) -> Option<Plane> {
+    let mut s = shape;
+    while let Node::Material { shape, .. } = s.node() {
+        s = shape;
+    }
+    match s.node() {
+        Node::Primitive(Primitive::Plane(plane)) => Some(*plane),
+        _ => None,
     }
 }
 
@@ -229,6 +243,7 @@ impl PreparedField {
                         inv_lipschitz: inverse(c.lipschitz()),
                         shape: c.clone(),
                         bound: ChildBound::of(c),
+                        plane: lone_plane(c),
                     }
                 })
                 .collect(),
@@ -534,14 +549,7 @@ impl<'a> Field<'a> {
             return None;
         };
         let child = &self.data.children[c as usize];
-        let mut s = &child.shape;
-        while let Node::Material { shape, .. } = s.node() {
-            s = shape;
-        }
-        match s.node() {
-            Node::Primitive(Primitive::Plane(plane)) => Some((*plane, child.inv_lipschitz)),
-            _ => None,
-        }
+        child.plane.map(|plane| (plane, child.inv_lipschitz))
     }
 
     /// Whether the current restriction left no object at all: the segment
@@ -604,11 +612,14 @@ impl<'a> Field<'a> {
                     u32::MAX => self.data.shape.gradient(p, delta),
                     w => {
                         let c = &self.data.children[w as usize];
-                        match &c.bound {
-                            // What `Shape::gradient` computes for a
-                            // translated primitive (identity matrices
-                            // change nothing), without the tree walk.
-                            ChildBound::Translated(o, prim) => {
+                        match (&c.plane, &c.bound) {
+                            // What `Shape::gradient` computes for a plane
+                            // under material tags (its central differences)
+                            // and for a translated primitive (identity
+                            // matrices change nothing), without the tree
+                            // walk.
+                            (Some(plane), _) => central_difference(|x| plane.distance(x), p, delta),
+                            (None, ChildBound::Translated(o, prim)) => {
                                 let q = p + *o;
                                 // The match outside the six evaluations.
                                 match prim {
@@ -1467,6 +1478,38 @@ mod tests {
             t_min: 0.0,
             inside: InsideStart::MarchOut,
             mode: MarchMode::Hart,
+        }
+    }
+
+    /// The normals `Field::surface` computes without the tree walk (planes
+    /// under material tags, translated spheres and boxes) are the tree's
+    /// (`Shape::gradient`) bit for bit.
+    #[test]
+    fn shortcut_normals_are_the_trees() {
+        use crate::test_rng::Rng;
+        use spheretrace_core::{cuboid, Material};
+        let ground = plane(Vec3::new(0.3, 1.0, -0.2), 0.4).material(Material::DEFAULT);
+        let shape = ground.clone()
+            | sphere(0.7).translate(1.0, 2.0, 0.5)
+            | cuboid(Vec3::new(0.4, 0.6, 0.3)).translate(-1.5, 1.0, 0.0)
+            | plane(Vec3::Y, 0.0);
+        let mut f = Field::new(&shape);
+        let children: Vec<Shape> = match shape.node() {
+            Node::Union(v) => v.clone(),
+            _ => unreachable!("a union"),
+        };
+        let mut rng = Rng(5);
+        let delta = 1e-3;
+        for i in 0..2000 {
+            let w = i % children.len();
+            // Points near the child's surface, and some with zero components.
+            let mut p = rng.v(3.0);
+            if i % 7 == 0 {
+                p.x = if i % 2 == 0 { 0.0 } else { -0.0 };
+            }
+            let (n, _) = f.surface(p, NormalMethod::Central { delta }, false, w as u32);
+            let tree = children[w].gradient(p, delta).normalize_or_zero();
+            assert_eq!(n.to_array().map(f32::to_bits), tree.to_array().map(f32::to_bits), "child {w} at {p}");
         }
     }
 

@@ -266,7 +266,7 @@ impl PacketTracer<'_> {
 impl PacketTracer<'_> {
     /// The unit normals by central differences (step `delta`) at the hits
     /// of `marches` (of `rays`) whose deciding child is a translated sphere
-    /// or box, eight at a time: the values of
+    /// or box, or a plane, eight at a time: the values of
     /// [`Field::surface`](crate::march::Field::surface) bit for bit (the
     /// same arithmetic, lane by lane). The other entries of `out`, which it
     /// replaces, are NaN.
@@ -303,11 +303,27 @@ fn normals_impl(data: &PreparedField, rays: &[Ray], marches: &[March], delta: f3
     out.clear();
     out.resize(marches.len(), Vec3::NAN);
     let mut g = NormalLanes::default();
+    let mut planes = PlaneLanes::default();
     for (k, (ray, m)) in rays.iter().zip(marches).enumerate() {
         if !m.is_hit() || m.winner == NONE {
             continue;
         }
-        let (o, size, sphere) = match &data.children[m.winner as usize].bound {
+        let child = &data.children[m.winner as usize];
+        if let Some(plane) = &child.plane {
+            // As `Field::surface`: at the hit point itself.
+            let (q, l) = (ray.at(m.t), planes.n);
+            for a in 0..3 {
+                (planes.q[a][l], planes.normal[a][l]) = (q[a], plane.normal[a]);
+            }
+            (planes.offset[l], planes.slot[l]) = (plane.offset, k);
+            planes.n += 1;
+            if planes.n == LANES {
+                plane_normals_lanes(&planes, delta, out);
+                planes.n = 0;
+            }
+            continue;
+        }
+        let (o, size, sphere) = match &child.bound {
             ChildBound::Translated(o, Primitive::Sphere(s)) => (*o, Vec3::new(s.radius, 0.0, 0.0), u32::MAX),
             ChildBound::Translated(o, Primitive::Cuboid(b)) => (*o, b.half, 0),
             _ => continue,
@@ -327,6 +343,44 @@ fn normals_impl(data: &PreparedField, rays: &[Ray], marches: &[March], delta: f3
     }
     if g.n > 0 {
         normals_lanes(&g, delta, out);
+    }
+    if planes.n > 0 {
+        plane_normals_lanes(&planes, delta, out);
+    }
+}
+
+/// Up to eight hits on planes for [`plane_normals_lanes`]: the hit points
+/// and the planes' normals and offsets.
+#[derive(Clone, Copy, Default)]
+struct PlaneLanes {
+    q: [Lanes; 3],
+    normal: [Lanes; 3],
+    offset: Lanes,
+    slot: [usize; LANES],
+    n: usize,
+}
+
+/// `central_difference` of the planes' distances `dot(x, n) - h` at the
+/// lanes' points, then `normalize_or_zero`, with glam's arithmetic: `x`
+/// is `q + dx` and `q - dx` component by component (a plane's value, unlike
+/// a sphere's, can see the sign of a zero component).
+#[inline(always)]
+fn plane_normals_lanes(g: &PlaneLanes, delta: f32, out: &mut [Vec3]) {
+    let mut grad = [[0.0; LANES]; 3];
+    for (a, grad) in grad.iter_mut().enumerate() {
+        let mut dx = [0.0; 3];
+        dx[a] = delta;
+        for l in 0..LANES {
+            let (q, n) = ([g.q[0][l], g.q[1][l], g.q[2][l]], [g.normal[0][l], g.normal[1][l], g.normal[2][l]]);
+            let plus = [q[0] + dx[0], q[1] + dx[1], q[2] + dx[2]];
+            let minus = [q[0] - dx[0], q[1] - dx[1], q[2] - dx[2]];
+            let f0 = (plus[0] * n[0]) + (plus[1] * n[1]) + (plus[2] * n[2]) - g.offset[l];
+            let f1 = (minus[0] * n[0]) + (minus[1] * n[1]) + (minus[2] * n[2]) - g.offset[l];
+            grad[l] = (f0 - f1) / (2.0 * delta);
+        }
+    }
+    for l in 0..g.n {
+        out[g.slot[l]] = Vec3::new(grad[0][l], grad[1][l], grad[2][l]).normalize_or_zero();
     }
 }
 
