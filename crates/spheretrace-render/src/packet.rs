@@ -365,6 +365,7 @@ struct PlaneLanes {
 /// is `q + dx` and `q - dx` component by component (a plane's value, unlike
 /// a sphere's, can see the sign of a zero component).
 #[inline(always)]
+#[allow(clippy::needless_range_loop)] // lane loops, as elsewhere
 fn plane_normals_lanes(g: &PlaneLanes, delta: f32, out: &mut [Vec3]) {
     let mut grad = [[0.0; LANES]; 3];
     for (a, grad) in grad.iter_mut().enumerate() {
