@@ -950,15 +950,18 @@ enum Phase {
     Refine(Refiner),
 }
 
-/// The state of a [`Tracer`] that takes plain (Hart) steps outside solids,
-/// for a SIMD driver to take the common steps itself ([`Tracer::plain`]).
+/// The state of a [`Tracer`] marching outside solids, for a SIMD driver to
+/// take the common steps itself ([`Tracer::plain`]).
 ///
-/// Fed the value `d` at `t`, such a tracer steps to `t + d` and shifts
-/// `(t, d)` into `prev` and `prev` into `pp`, unless one of the rare cases
-/// applies: `d < ε(t)` (a hit, to refine), the field rose after a dip that
+/// Fed the value `d` at `t`, such a tracer steps to `t + step`, with
+/// `step = ω·d` while relaxed steps stay inside the segment (ω is 1 for
+/// Hart marching) and `d` otherwise, and shifts `(t, d)` into `prev` and
+/// `prev` into `pp`, unless one of the rare cases applies: a relaxed step
+/// rejected (`check`, and the unbounding spheres at `prev` and `t` do not
+/// overlap), `d < ε(t)` (a hit, to refine), the field rose after a dip that
 /// may have come within ε (`d > prev.1` and the Lipschitz bound of
 /// [`Closest`] below `ε(t)`), the step limit, or the step leaving the
-/// segment. [`is_plain_step`] is that rule, written so that it vectorises; a
+/// segment. [`plain_step`] is that rule, written so that it vectorises; a
 /// driver hands the rare cases back to [`Tracer::feed`] after
 /// [`Tracer::set_plain`].
 #[derive(Clone, Copy, Debug, Default)]
@@ -968,52 +971,73 @@ pub(crate) struct Plain {
     pub pp: (f32, f32),
     pub steps: u32,
     pub t_end: f32,
+    pub omega: f32,
+    /// The length of the step that led to `t`.
+    pub step: f32,
+    /// Whether the value at `t` is checked for a rejected relaxed step
+    /// (not after a fallback step, nor at the first value).
+    pub check: bool,
 }
 
-/// Whether the value `d` at `s.t` makes a plain step of [`Plain`] (to
-/// `s.t + d`); `eps` is `ε(s.t)`. The same comparisons, with the same
-/// arithmetic, as [`Tracer::outside`] and [`Tracer::advance`] for
-/// [`MarchMode::Hart`], so a driver that takes the plain steps itself takes
-/// the steps of the scalar tracer bit for bit.
+/// The plain step that the value `d` at `s.t` makes from [`Plain`] `s`,
+/// and whether it is one; `eps` is `ε(s.t)` and `relaxed` whether the
+/// march is [`MarchMode::Relaxed`]. The same comparisons, with the same
+/// arithmetic, as [`Tracer::outside`] and [`Tracer::advance`], so a driver
+/// that takes the plain steps itself takes the steps of the scalar tracer
+/// bit for bit.
 // `!(a < b)` is not `a >= b` for NaN, and the scalar tracer's tests are
 // written as `a < b`.
 #[allow(clippy::neg_cmp_op_on_partial_ord)]
 #[inline(always)]
-pub(crate) fn is_plain_step(s: &Plain, d: f32, eps: f32, max_steps: u32) -> bool {
+pub(crate) fn plain_step(s: &Plain, d: f32, eps: f32, max_steps: u32, relaxed: bool) -> (bool, Plain) {
     let (t, b) = (s.t, s.prev);
+    let reject = s.check & (s.omega > 1.0) & (s.step > 0.0) & ((d < 0.0) | (d + b.1 < s.step));
     let a = if s.pp.0.is_finite() { s.pp } else { b };
-    let closest = (d > b.1) & (closest_lower_bound(a, b, (t, d)) < eps);
-    !(d < eps) & !closest & (s.steps < max_steps) & !(t + d > s.t_end)
+    let rising = d > b.1;
+    let closest = rising & (closest_lower_bound(a, b, (t, d)) < eps);
+    // Past a closest approach relaxed marching relaxes anew.
+    let omega = if rising & relaxed { RELAXATION } else { s.omega };
+    let step = if (omega > 1.0) & (t + omega * d <= s.t_end) { omega * d } else { d };
+    let next = t + step;
+    let yes = !reject & !(d < eps) & !closest & (s.steps < max_steps) & !(next > s.t_end);
+    (yes, Plain { t: next, prev: (t, d), pp: b, steps: s.steps + 1, t_end: s.t_end, omega, step, check: true })
 }
 
 impl Tracer {
     /// The state to take plain steps from, when the value fed next will be
-    /// taken as a plain step outside solids ([`Plain`]): marching outside
-    /// with [`MarchMode::Hart`].
+    /// taken outside solids ([`Plain`]).
     #[inline]
-    pub(crate) fn plain(&self, params: &MarchParams) -> Option<Plain> {
-        (matches!(self.phase, Phase::Outside) && self.omega == 1.0 && params.mode == MarchMode::Hart).then_some(Plain {
+    pub(crate) fn plain(&self) -> Option<Plain> {
+        let check = match self.phase {
+            Phase::Outside => true,
+            Phase::Rejected => false,
+            _ => return None,
+        };
+        Some(Plain {
             t: self.t,
             prev: self.prev,
             pp: self.pp,
             steps: self.steps,
             t_end: self.t_end,
+            omega: self.omega,
+            step: self.step,
+            check,
         })
     }
 
     /// [`Tracer::start`] for a driver that takes plain steps from the first
-    /// value on ([`MarchMode::Hart`] only): the tracer as it stands after
-    /// the first value when that value does not put the ray's origin inside
-    /// a solid, and its [`Plain`] state. Such a tracer is fed every value
-    /// as the one from `start` would be, except a negative first value when
-    /// `box_in <= t_min`: that march needs the tracer from `start`.
-    pub(crate) fn start_plain(box_in: f32, t_start: f32, t_end: f32, params: &MarchParams) -> Option<(Tracer, Plain)> {
-        if params.mode != MarchMode::Hart {
-            return None;
-        }
+    /// value on: the tracer as it stands after the first value when that
+    /// value does not put the ray's origin inside a solid, and its
+    /// [`Plain`] state (its `step` is 0, so the first value passes the
+    /// relaxed-step check, as `start`'s unchecked first value does). Such a
+    /// tracer is fed every value as the one from `start` would be,
+    /// except a negative first value when `box_in <= t_min`: that march
+    /// needs the tracer from `start`.
+    pub(crate) fn start_plain(box_in: f32, t_start: f32, t_end: f32, params: &MarchParams) -> (Tracer, Plain) {
         let (mut tracer, _) = Tracer::start(box_in, t_start, t_end);
         tracer.begin_outside(params);
-        tracer.plain(params).map(|p| (tracer, p))
+        let plain = tracer.plain().expect("marching outside");
+        (tracer, plain)
     }
 
     /// Takes back the state of [`Tracer::plain`] after plain steps taken by
@@ -1024,8 +1048,9 @@ impl Tracer {
         self.prev = s.prev;
         self.pp = s.pp;
         self.steps = s.steps;
-        // The last plain step was `prev.1` long (read only when relaxed).
-        self.step = s.prev.1;
+        self.omega = s.omega;
+        self.step = s.step;
+        self.phase = if s.check { Phase::Outside } else { Phase::Rejected };
     }
 
     /// A march of `[t_start, t_end]` (see [`MarchParams::segment`]).

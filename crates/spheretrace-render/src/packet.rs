@@ -30,15 +30,16 @@
 //!    single-ray marcher drives, so for exact fields a lane takes the very
 //!    steps the single-ray marcher would, and the hit mask and depths
 //!    match it (the engines tests check this on every built-in scene). The
-//!    plain Hart steps outside solids, nearly all of them, are taken here
-//!    in SIMD from a structure-of-arrays copy of the tracers' state
-//!    (`march::Plain`, with the tracer's own rule `march::is_plain_step`),
-//!    from each ray's first value on; a lane is handed back to its tracer
-//!    for the rest (a start inside a solid, refinement, closest-approach
-//!    searches, the step limit, the segment's end, relaxed steps).
-//! 5. Normals at hits on translated spheres and boxes are computed eight
-//!    at a time (`PacketTracer::normals`) with the arithmetic of the
-//!    single-ray code; the other normals and the materials come from that
+//!    plain steps outside solids, nearly all of them, Hart or relaxed, are
+//!    taken here in SIMD from a structure-of-arrays copy of the tracers'
+//!    state (`march::Plain`, with the tracer's own rule
+//!    `march::plain_step`), from each ray's first value on; a lane is
+//!    handed back to its tracer for the rest (a start inside a solid, a
+//!    rejected relaxed step, refinement, closest-approach searches, the
+//!    step limit, the segment's end).
+//! 5. Normals at hits on translated spheres and boxes, and on planes, are
+//!    computed eight at a time (`PacketTracer::normals`) with the
+//!    arithmetic of the single-ray code; the other normals and the materials come from that
 //!    code ([`Field::surface`](crate::march::Field::surface)), so the
 //!    packet engine's images are those of the single-ray engines bit for
 //!    bit.
@@ -55,8 +56,8 @@ use spheretrace_core::program::{sphere_lanes, Backend, Evaluator, LANES};
 use crate::camera::{Ray, RayGenerator};
 use crate::cull::{self, ChildLanes};
 use crate::march::Field;
-use crate::march::{is_plain_step, ChildBound, March, MarchParams, Next, Plain, PreparedField, Tracer};
-use crate::scene::Epsilon;
+use crate::march::{plain_step, ChildBound, March, MarchParams, Next, Plain, PreparedField, Tracer};
+use crate::scene::{Epsilon, MarchMode};
 use crate::shade::{soft_shadow_start, ShadowRay, SoftShadow, SoftShadowLanes};
 
 /// A candidate of the current packet: a child and the lanes it matters to
@@ -681,22 +682,14 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
         let fresh = refill(&pt.queue, &mut next_in_queue, &mut live, &mut lane_ray, |l, r| {
             let ray = &rays[r as usize];
             let (box_in, t_start, t_end, _) = pt.segments[r as usize];
-            if let Some((tr, s)) = Tracer::start_plain(box_in, t_start, t_end, params) {
-                // Plain steps from the first value on; a negative first
-                // value at the origin goes back to `Tracer::start`.
-                tracers[l] = tr;
-                st.set(l, &s);
-                plain |= 1 << l;
-                if box_in <= params.t_min {
-                    first |= 1 << l;
-                }
-            } else {
-                let (tr, next) = Tracer::start(box_in, t_start, t_end);
-                tracers[l] = tr;
-                st.t[l] = match next {
-                    Next::Eval(t) => t,
-                    Next::Done(_) => unreachable!("a march starts with an evaluation"),
-                };
+            // Plain steps from the first value on; a negative first value
+            // at the origin goes back to `Tracer::start`.
+            let (tr, s) = Tracer::start_plain(box_in, t_start, t_end, params);
+            tracers[l] = tr;
+            st.set(l, &s);
+            plain |= 1 << l;
+            if box_in <= params.t_min {
+                first |= 1 << l;
             }
             lane_rays.set(l, ray);
         });
@@ -729,7 +722,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
             match tracers[l].feed(best[l], params) {
                 Next::Eval(t) => {
                     st.t[l] = t;
-                    if let Some(s) = tracers[l].plain(params) {
+                    if let Some(s) = tracers[l].plain() {
                         st.set(l, &s);
                         plain |= 1 << l;
                     }
@@ -782,6 +775,9 @@ struct PlainLanes {
     pp_d: Lanes,
     steps: [u32; LANES],
     t_end: Lanes,
+    omega: Lanes,
+    step: Lanes,
+    check: [bool; LANES],
 }
 
 impl PlainLanes {
@@ -792,6 +788,9 @@ impl PlainLanes {
             pp: (self.pp_t[l], self.pp_d[l]),
             steps: self.steps[l],
             t_end: self.t_end[l],
+            omega: self.omega[l],
+            step: self.step[l],
+            check: self.check[l],
         }
     }
 
@@ -801,11 +800,11 @@ impl PlainLanes {
         (self.pp_t[l], self.pp_d[l]) = s.pp;
         self.steps[l] = s.steps;
         self.t_end[l] = s.t_end;
+        (self.omega[l], self.step[l], self.check[l]) = (s.omega, s.step, s.check);
     }
 
-    /// Takes the plain steps ([`is_plain_step`]) of the lanes of `lanes`
-    /// from the values `d`, without branches; returns the lanes that
-    /// stepped.
+    /// Takes the plain steps ([`plain_step`]) of the lanes of `lanes` from
+    /// the values `d`, without branches; returns the lanes that stepped.
     #[inline(always)]
     fn step(&mut self, lanes: u8, d: &Lanes, params: &MarchParams) -> u8 {
         let mut eps = [0.0; LANES];
@@ -817,16 +816,31 @@ impl PlainLanes {
                 }
             }
         }
+        match params.mode {
+            MarchMode::Hart => self.step_in::<false>(lanes, d, &eps, params.max_steps),
+            MarchMode::Relaxed => self.step_in::<true>(lanes, d, &eps, params.max_steps),
+        }
+    }
+
+    /// [`PlainLanes::step`] for relaxed marching or not, with selects
+    /// rather than branches so that the lane loop vectorises.
+    #[inline(always)]
+    fn step_in<const RELAXED: bool>(&mut self, lanes: u8, d: &Lanes, eps: &Lanes, max_steps: u32) -> u8 {
         let mut bits = [0u32; LANES];
         for l in 0..LANES {
-            let yes = ((lanes >> l) & 1 != 0) & is_plain_step(&self.get(l), d[l], eps[l], params.max_steps);
-            let (t, pt, pd) = (self.t[l], self.prev_t[l], self.prev_d[l]);
-            self.pp_t[l] = if yes { pt } else { self.pp_t[l] };
-            self.pp_d[l] = if yes { pd } else { self.pp_d[l] };
-            self.prev_t[l] = if yes { t } else { pt };
-            self.prev_d[l] = if yes { d[l] } else { pd };
-            self.t[l] = if yes { t + d[l] } else { t };
+            let (ok, n) = plain_step(&self.get(l), d[l], eps[l], max_steps, RELAXED);
+            let yes = ((lanes >> l) & 1 != 0) & ok;
+            self.t[l] = if yes { n.t } else { self.t[l] };
+            self.prev_t[l] = if yes { n.prev.0 } else { self.prev_t[l] };
+            self.prev_d[l] = if yes { n.prev.1 } else { self.prev_d[l] };
+            self.pp_t[l] = if yes { n.pp.0 } else { self.pp_t[l] };
+            self.pp_d[l] = if yes { n.pp.1 } else { self.pp_d[l] };
             self.steps[l] += yes as u32;
+            if RELAXED {
+                self.omega[l] = if yes { n.omega } else { self.omega[l] };
+                self.step[l] = if yes { n.step } else { self.step[l] };
+                self.check[l] |= yes;
+            }
             bits[l] = (yes as u32) << l;
         }
         bits.iter().fold(0, |a, &b| a | b) as u8

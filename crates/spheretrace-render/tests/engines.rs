@@ -108,6 +108,15 @@ fn packet_engine_gives_the_program_engines_image_exactly() {
             assert!(ga.color.iter().chain(&ga.material).all(|c| *c == Vec3::ZERO), "{name}: geometry is unshaded");
         }
     }
+    // Relaxed marching, whose steps the packet marcher also takes in SIMD.
+    for name in builtin_names() {
+        let mut scene = builtin(name).unwrap();
+        scene.settings.march = MarchMode::Relaxed;
+        let opts = RenderOptions { width: 72, height: 40, threads: Some(2), ..RenderOptions::default() };
+        let ((a, sa), (b, sb)) = program_and_packet(&mut scene, &opts);
+        assert!(frame_bits(&a) == frame_bits(&b), "{name}, relaxed: the packet engine's image differs");
+        assert_eq!(sa.primary_steps, sb.primary_steps, "{name}, relaxed");
+    }
     // The other shadow modes on the default scene (the built-ins use the
     // improved soft shadows).
     for mode in [ShadowMode::SoftClassic, ShadowMode::Hard, ShadowMode::None] {
