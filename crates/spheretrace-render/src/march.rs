@@ -991,13 +991,14 @@ pub(crate) struct Plain {
 #[inline(always)]
 pub(crate) fn plain_step(s: &Plain, d: f32, eps: f32, max_steps: u32, relaxed: bool) -> (bool, Plain) {
     let (t, b) = (s.t, s.prev);
-    let reject = s.check & (s.omega > 1.0) & (s.step > 0.0) & ((d < 0.0) | (d + b.1 < s.step));
+    // (Hart marching keeps ω = 1: no rejections, steps of `d`.)
+    let reject = relaxed & s.check & (s.omega > 1.0) & (s.step > 0.0) & ((d < 0.0) | (d + b.1 < s.step));
     let a = if s.pp.0.is_finite() { s.pp } else { b };
     let rising = d > b.1;
     let closest = rising & (closest_lower_bound(a, b, (t, d)) < eps);
     // Past a closest approach relaxed marching relaxes anew.
     let omega = if rising & relaxed { RELAXATION } else { s.omega };
-    let step = if (omega > 1.0) & (t + omega * d <= s.t_end) { omega * d } else { d };
+    let step = if relaxed & (omega > 1.0) & (t + omega * d <= s.t_end) { omega * d } else { d };
     let next = t + step;
     let yes = !reject & !(d < eps) & !closest & (s.steps < max_steps) & !(next > s.t_end);
     (yes, Plain { t: next, prev: (t, d), pp: b, steps: s.steps + 1, t_end: s.t_end, omega, step, check: true })
