@@ -39,10 +39,10 @@
 //!    step limit, the segment's end).
 //! 5. Normals at hits on translated spheres and boxes, and on planes, are
 //!    computed eight at a time (`PacketTracer::normals`) with the
-//!    arithmetic of the single-ray code; the other normals and the materials come from that
-//!    code ([`Field::surface`](crate::march::Field::surface)), so the
-//!    packet engine's images are those of the single-ray engines bit for
-//!    bit.
+//!    arithmetic of the single-ray code; the other normals and the
+//!    materials come from that code
+//!    ([`Field::surface`](crate::march::Field::surface)), so the packet
+//!    engine's images are those of the single-ray engines bit for bit.
 //!
 //! Rays that miss the shape's box, and tiles whose frustum meets no object,
 //! cost no evaluation. The whole marcher is compiled twice, for the
