@@ -181,7 +181,7 @@ impl ChildBound {
 }
 
 /// `Some(plane)` when `shape` (under material tags) is a plane primitive.
-fn lone_plane(shape: &Shape) -> Option<Plane> {
+fn as_plane(shape: &Shape) -> Option<Plane> {
     let mut s = shape;
     while let Node::Material { shape, .. } = s.node() {
         s = shape;
@@ -243,7 +243,7 @@ impl PreparedField {
                         inv_lipschitz: inverse(c.lipschitz()),
                         shape: c.clone(),
                         bound: ChildBound::of(c),
-                        plane: lone_plane(c),
+                        plane: as_plane(c),
                     }
                 })
                 .collect(),

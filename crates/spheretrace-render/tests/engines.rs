@@ -7,18 +7,21 @@ use spheretrace_core::glam::Vec3;
 use spheretrace_core::Shape;
 use spheretrace_render::march::REFINE_TOLERANCE;
 use spheretrace_render::{
-    builtin, builtin_names, render, render_geometry, Engine, Frame, MarchMode, RenderOptions, RenderStats, Scene,
-    ShadowMode,
+    builtin, builtin_names, render, render_geometry, Engine, Frame, MarchMode, RenderOptions, Scene, ShadowMode,
 };
 
 /// Renders `scene` with the program engine, then the packet engine (which
-/// it leaves set).
-fn program_and_packet(scene: &mut Scene, opts: &RenderOptions) -> ((Frame, RenderStats), (Frame, RenderStats)) {
+/// it leaves set), checks that the two frames are the same bit for bit
+/// and took the same primary rays and steps, and returns the packet
+/// engine's frame.
+fn assert_packet_matches(scene: &mut Scene, opts: &RenderOptions, label: &str) -> Frame {
     scene.settings.engine = Engine::Program;
-    let a = render(scene, opts, &|_, _| {}).unwrap();
+    let (a, sa) = render(scene, opts, &|_, _| {}).unwrap();
     scene.settings.engine = Engine::Packet;
-    let b = render(scene, opts, &|_, _| {}).unwrap();
-    (a, b)
+    let (b, sb) = render(scene, opts, &|_, _| {}).unwrap();
+    assert!(frame_bits(&a) == frame_bits(&b), "{label}: the packet engine's image differs");
+    assert_eq!((sa.primary_rays, sa.primary_steps), (sb.primary_rays, sb.primary_steps), "{label}");
+    b
 }
 
 fn go(scene: &Scene, engine: Engine) -> Frame {
@@ -97,9 +100,7 @@ fn packet_engine_gives_the_program_engines_image_exactly() {
         for spp in [1, 2] {
             let mut scene = builtin(name).unwrap();
             let opts = RenderOptions { width: 72, height: 40, spp, threads: Some(2), ..RenderOptions::default() };
-            let ((a, sa), (b, sb)) = program_and_packet(&mut scene, &opts);
-            assert!(frame_bits(&a) == frame_bits(&b), "{name}, spp {spp}: the packet engine's image differs");
-            assert_eq!((sa.primary_rays, sa.primary_steps), (sb.primary_rays, sb.primary_steps), "{name}");
+            assert_packet_matches(&mut scene, &opts, &format!("{name}, spp {spp}"));
             // Depth and normals only, likewise.
             let (ga, _) = render_geometry(&scene, &opts, &|_, _| {}).unwrap();
             scene.settings.engine = Engine::Program;
@@ -113,9 +114,7 @@ fn packet_engine_gives_the_program_engines_image_exactly() {
         let mut scene = builtin(name).unwrap();
         scene.settings.march = MarchMode::Relaxed;
         let opts = RenderOptions { width: 72, height: 40, threads: Some(2), ..RenderOptions::default() };
-        let ((a, sa), (b, sb)) = program_and_packet(&mut scene, &opts);
-        assert!(frame_bits(&a) == frame_bits(&b), "{name}, relaxed: the packet engine's image differs");
-        assert_eq!(sa.primary_steps, sb.primary_steps, "{name}, relaxed");
+        assert_packet_matches(&mut scene, &opts, &format!("{name}, relaxed"));
     }
     // The other shadow modes on the default scene (the built-ins use the
     // improved soft shadows).
@@ -123,8 +122,7 @@ fn packet_engine_gives_the_program_engines_image_exactly() {
         let mut scene = builtin("default").unwrap();
         scene.settings.shadows = mode;
         let opts = RenderOptions { width: 72, height: 40, threads: Some(2), ..RenderOptions::default() };
-        let ((a, _), (b, _)) = program_and_packet(&mut scene, &opts);
-        assert!(frame_bits(&a) == frame_bits(&b), "default, {mode:?}: the packet engine's image differs");
+        assert_packet_matches(&mut scene, &opts, &format!("default, {mode:?}"));
     }
 }
 
@@ -207,9 +205,7 @@ fn packet_engine_matches_on_random_scenes() {
         scene.camera = Camera { eye, target: Vec3::new(rng.f(-0.5, 0.5), 0.0, 0.0), up: Vec3::Y, projection };
         let spp = if case % 4 == 1 { 3 } else { 1 };
         let opts = RenderOptions { width: 53, height: 37, spp, threads: Some(2), ..RenderOptions::default() };
-        let ((a, sa), (b, sb)) = program_and_packet(&mut scene, &opts);
-        assert!(frame_bits(&a) == frame_bits(&b), "case {case} ({n} objects): the packet engine's image differs");
-        assert_eq!(sa.primary_steps, sb.primary_steps, "case {case}");
+        let b = assert_packet_matches(&mut scene, &opts, &format!("case {case} ({n} objects)"));
         assert!(b.depth.iter().any(|d| d.is_finite()), "case {case}: the view should see something");
     }
 }
@@ -299,10 +295,8 @@ fn packet_engine_matches_with_the_camera_inside_a_solid() {
             scene.camera =
                 Camera { eye: Vec3::new(0.1, 0.1, 0.2), target: Vec3::new(3.0, 0.0, -2.0), up: Vec3::Y, projection };
             let opts = RenderOptions { width: 48, height: 32, threads: Some(2), ..RenderOptions::default() };
-            let ((a, sa), (b, sb)) = program_and_packet(&mut scene, &opts);
-            assert!(frame_bits(&a) == frame_bits(&b), "shape {n}, {projection:?}: the packet engine's image differs");
-            assert_eq!(sa.primary_steps, sb.primary_steps, "shape {n}");
-            assert!(a.depth.iter().any(|d| d.is_finite()), "shape {n}: something is seen");
+            let b = assert_packet_matches(&mut scene, &opts, &format!("shape {n}, {projection:?}"));
+            assert!(b.depth.iter().any(|d| d.is_finite()), "shape {n}: something is seen");
         }
     }
 }
