@@ -114,6 +114,9 @@ pub struct PacketTracer<'a> {
     hits: Vec<u32>,
     /// Scratch of [`PacketTracer::soft_shadows`]: the rays' restrictions.
     shadow_lists: Vec<u32>,
+    /// Scratch of [`PacketTracer::soft_shadows`]: per child, its place
+    /// among the candidates (`NONE` between calls).
+    slot_of: Vec<u32>,
     evaluations: u64,
 }
 
@@ -137,6 +140,7 @@ impl<'a> PacketTracer<'a> {
             needed: Vec::new(),
             hits: Vec::new(),
             shadow_lists: Vec::new(),
+            slot_of: Vec::new(),
             evaluations: 0,
         }
     }
@@ -536,18 +540,33 @@ fn soft_shadows_impl(
     }
     // The candidates: every child some ray's list holds, in child order,
     // and per ray its bits over them.
-    pt.tile.extend_from_slice(&lists);
+    // (`slot_of` maps a child to its place among them while they are
+    // collected, and is all `NONE` again afterwards.)
+    let mut slot_of = std::mem::take(&mut pt.slot_of);
+    slot_of.resize(pt.data.children.len(), NONE);
+    for &c in &lists {
+        if slot_of[c as usize] == NONE {
+            slot_of[c as usize] = 0;
+            pt.tile.push(c);
+        }
+    }
     pt.tile.sort_unstable();
-    pt.tile.dedup();
+    for (k, &c) in pt.tile.iter().enumerate() {
+        slot_of[c as usize] = k as u32;
+    }
     let nt = pt.tile.len();
     let words = nt.div_ceil(64).max(1);
     pt.masks.resize(rays.len() * words, 0);
     for &r in &pt.queue {
         for &c in &lists[ranges[r as usize].clone()] {
-            let k = pt.tile.binary_search(&c).expect("in the union");
+            let k = slot_of[c as usize] as usize;
             pt.masks[r as usize * words + k / 64] |= 1 << (k % 64);
         }
     }
+    for &c in &pt.tile {
+        slot_of[c as usize] = NONE;
+    }
+    pt.slot_of = slot_of;
     for (k, &c) in pt.tile.iter().enumerate() {
         pt.packet.push(Candidate::new(pt.data, c, [0; LANES]));
         pt.slots.push(k as u32);

@@ -110,6 +110,14 @@ impl Evaluator {
     pub fn eval_point(&mut self, program: &Program, p: Vec3) -> f32 {
         self.evaluations += 1;
         let prog = &program.0;
+        // A single primitive on the input point (most children of a
+        // scene's top-level union): the loop's own formula, without the
+        // register files.
+        match prog.instrs[..] {
+            [Instr::Prim { p: 0, ref prim, .. }] => return prim.distance(p),
+            [Instr::PrimAt { p: 0, offset, ref prim, .. }] => return prim.distance(p + offset),
+            _ => {}
+        }
         if self.points.len() < prog.point_regs {
             self.points.resize(prog.point_regs, Vec3::ZERO);
         }
