@@ -578,8 +578,11 @@ struct PacketShadows {
     /// The unshadowed term of each light of `vis`.
     direct: Vec<Vec3>,
     /// Scratch: one surface's shadow rays; the soft ones of the packet and
-    /// where their visibilities go.
-    lights: Vec<(ShadowRay, Option<f32>, Vec3)>,
+    /// where their visibilities go, light by light (`by_light`: per light,
+    /// its rays and slots, in pixel order), so that the rays marched side
+    /// by side go the same way and pass the same objects.
+    lights: Vec<(usize, ShadowRay, Option<f32>, Vec3)>,
+    by_light: Vec<Vec<(ShadowRay, f32, usize)>>,
     soft: Vec<(ShadowRay, f32)>,
     slots: Vec<usize>,
     soft_vis: Vec<f32>,
@@ -607,6 +610,7 @@ impl PacketShadows {
         self.direct.clear();
         self.soft.clear();
         self.slots.clear();
+        self.by_light.iter_mut().for_each(Vec::clear);
         self.points.clear();
         for ((ray, m), &n) in rays.iter().zip(marches).zip(normals) {
             let s = shader.surface_given(ray, m, false, n);
@@ -615,12 +619,14 @@ impl PacketShadows {
                 shader.occlusion_points(s, &mut self.points);
                 self.lights.clear();
                 shader.shadow_rays(ray, s, &mut self.lights);
-                for &(sray, k, direct) in &self.lights {
+                for &(light, sray, k, direct) in &self.lights {
                     self.direct.push(direct);
                     match k {
                         Some(k) if soft => {
-                            self.slots.push(self.vis.len());
-                            self.soft.push((sray, k));
+                            if self.by_light.len() <= light {
+                                self.by_light.resize_with(light + 1, Vec::new);
+                            }
+                            self.by_light[light].push((sray, k, self.vis.len()));
                             self.vis.push(f32::NAN);
                         }
                         _ => self.vis.push(visibility(shader.field(), &sray, mode, k)),
@@ -629,6 +635,10 @@ impl PacketShadows {
             }
             self.surfaces.push(s);
             self.ranges.push((start, self.vis.len()));
+        }
+        for (sray, k, slot) in self.by_light.iter().flatten() {
+            self.soft.push((*sray, *k));
+            self.slots.push(*slot);
         }
         if !self.soft.is_empty() {
             tracer.soft_shadows(shader.field(), &self.soft, mode == ShadowMode::SoftImproved, &mut self.soft_vis);

@@ -665,12 +665,12 @@ impl<'a> Shader<'a> {
     }
 
     /// The shadow rays [`Shader::shade`] traces for the lights at surface
-    /// `s` (not those of its reflections), with each light's soft-shadow
-    /// factor and unshadowed term, in light order.
-    pub(crate) fn shadow_rays(&self, ray: &Ray, s: &Surface, out: &mut Vec<(ShadowRay, Option<f32>, Vec3)>) {
-        for light in self.lights {
+    /// `s` (not those of its reflections), with each light's index,
+    /// soft-shadow factor and unshadowed term, in light order.
+    pub(crate) fn shadow_rays(&self, ray: &Ray, s: &Surface, out: &mut Vec<(usize, ShadowRay, Option<f32>, Vec3)>) {
+        for (i, light) in self.lights.iter().enumerate() {
             if let Some((direct, sray)) = self.light_at(light, ray, s) {
-                out.push((sray, light.k, direct));
+                out.push((i, sray, light.k, direct));
             }
         }
     }
