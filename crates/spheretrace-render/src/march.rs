@@ -143,6 +143,27 @@ pub(crate) struct Child {
     pub bound: ChildBound,
     /// The child is this plane primitive (under material tags).
     pub plane: Option<Plane>,
+    /// The material of every point of the child, when it does not depend
+    /// on the point ([`fixed_material`]).
+    pub material: Option<Material>,
+}
+
+/// The material [`PreparedField::material`] gives every point of `child`
+/// when that does not depend on the point: the child is one material tag
+/// over a subtree without tags (the tag), or has no tag at all (the root's
+/// innermost tag, or the default). `None` otherwise, and for trees too
+/// large to look through.
+fn fixed_material(child: &Shape, root_materials: &[Material]) -> Option<Material> {
+    fn untagged(s: &Shape) -> bool {
+        !matches!(s.node(), Node::Material { .. }) && s.children().into_iter().all(untagged)
+    }
+    if child.node_count() > 4096 {
+        return None;
+    }
+    match child.node() {
+        Node::Material { shape, material } => untagged(shape).then_some(*material),
+        _ => untagged(child).then(|| root_materials.first().copied().unwrap_or_default()),
+    }
 }
 
 /// `Shape::gradient_central` of the field `f`: the same formula.
@@ -244,6 +265,7 @@ impl PreparedField {
                         shape: c.clone(),
                         bound: ChildBound::of(c),
                         plane: as_plane(c),
+                        material: fixed_material(c, &root_materials),
                     }
                 })
                 .collect(),
@@ -318,6 +340,7 @@ impl PreparedField {
     /// the root union), or of the whole shape when `i` is `None`.
     pub(crate) fn material(&self, child: Option<usize>, p: Vec3) -> Material {
         match child {
+            Some(i) if self.children[i].material.is_some() => self.children[i].material.unwrap_or_default(),
             Some(i) => {
                 let own = self.children[i].shape.sample(p).material;
                 own.or(self.root_materials.first().copied()).unwrap_or_default()

@@ -242,11 +242,20 @@ fn materials_agree_with_the_reference() {
         let members: Vec<Shape> = (0..n)
             .map(|i| {
                 let s = sphere(rng.f(0.1, 0.5)).translate(rng.f(-2.0, 2.0), rng.f(-2.0, 2.0), rng.f(-2.0, 2.0));
-                // Every third member untagged: it takes the tag above the union.
-                if i % 3 == 0 {
-                    s
-                } else {
-                    s.color(rng.f(0.0, 1.0), rng.f(0.0, 1.0), rng.f(0.0, 1.0))
+                let mut color = || Vec3::new(rng.f(0.0, 1.0), rng.f(0.0, 1.0), rng.f(0.0, 1.0));
+                match i % 4 {
+                    // Untagged: it takes the tag above the union.
+                    0 => s,
+                    // One tag over the whole member: the same material everywhere.
+                    1 | 2 => s.material(Material::from_color(color())),
+                    // Tags inside the member (the inner tags win): the material
+                    // depends on the point.
+                    _ => {
+                        let (a, b, c) = (color(), color(), color());
+                        let t = sphere(0.2).translate(rng.f(-2.0, 2.0), rng.f(-2.0, 2.0), rng.f(-2.0, 2.0));
+                        let parts = s.material(Material::from_color(a)) | t.material(Material::from_color(b));
+                        parts.material(Material::from_color(c))
+                    }
                 }
             })
             .collect();
