@@ -7,8 +7,8 @@
 //! the box test alone) with the same operations in the same order, so the
 //! decisions are those of the scalar test bit for bit; the lane loops are
 //! written for LLVM to vectorise. Children whose bound has no lane form
-//! here (trees, round boxes) fall back to the scalar test, and only when
-//! their box already passes.
+//! here (round boxes and the other translated primitives) fall back to the
+//! scalar test, and only when their box already passes.
 
 use glam::Vec3;
 use spheretrace_core::primitives::Primitive;
@@ -81,7 +81,7 @@ impl ChildLanes {
                         g.size[a][l] = b.half[a];
                     }
                 }
-                ChildBound::Translated(..) | ChildBound::Tree => g.other |= bit,
+                ChildBound::Translated(..) => g.other |= bit,
             }
         }
         g
