@@ -198,13 +198,18 @@ impl ChildBound {
     }
 }
 
-/// `Some(plane)` when `shape` (under material tags) is a plane primitive.
-fn as_plane(shape: &Shape) -> Option<Plane> {
+/// `shape` without the material tags at its top.
+fn under_tags(shape: &Shape) -> &Shape {
     let mut s = shape;
     while let Node::Material { shape, .. } = s.node() {
         s = shape;
     }
-    match s.node() {
+    s
+}
+
+/// `Some(plane)` when `shape` (under material tags) is a plane primitive.
+fn as_plane(shape: &Shape) -> Option<Plane> {
+    match under_tags(shape).node() {
         Node::Primitive(Primitive::Plane(plane)) => Some(*plane),
         _ => None,
     }
@@ -213,10 +218,7 @@ fn as_plane(shape: &Shape) -> Option<Plane> {
 /// `Some((offset, prim))` when `shape` (under material tags) is
 /// `prim(p + offset)` for a sphere, box or round box `prim`.
 fn translated_primitive(shape: &Shape) -> Option<(Vec3, Primitive)> {
-    let mut s = shape;
-    while let Node::Material { shape, .. } = s.node() {
-        s = shape;
-    }
+    let s = under_tags(shape);
     let (offset, s) = match s.node() {
         Node::Transform { shape, inverse, factor } if inverse.matrix3 == glam::Mat3A::IDENTITY && *factor == 1.0 => {
             (Vec3::from(inverse.translation), shape)
@@ -337,11 +339,13 @@ impl PreparedField {
     /// the root union), or of the whole shape when `i` is `None`.
     pub(crate) fn material(&self, child: Option<usize>, p: Vec3) -> Material {
         match child {
-            Some(i) if self.children[i].material.is_some() => self.children[i].material.unwrap_or_default(),
-            Some(i) => {
-                let own = self.children[i].shape.sample(p).material;
-                own.or(self.root_materials.first().copied()).unwrap_or_default()
-            }
+            Some(i) => match self.children[i].material {
+                Some(m) => m,
+                None => {
+                    let own = self.children[i].shape.sample(p).material;
+                    own.or(self.root_materials.first().copied()).unwrap_or_default()
+                }
+            },
             None => self.shape.material_at(p),
         }
     }
@@ -766,23 +770,18 @@ pub(crate) fn child_meets_segment(c: &Child, pad: f32, ray: &Ray, inv: &[f32; 3]
     let Some((a, b)) = segment_in_box(c.min, c.max, pad, ray, inv, t0, t1) else {
         return false;
     };
-    let span = || {
-        let (p, q) = (ray.at(a), ray.at(b));
-        (p.min(q), p.max(q))
+    let ChildBound::Translated(o, prim) = &c.bound else {
+        return true;
     };
-    let lo = match &c.bound {
-        ChildBound::Box => return true,
-        // `Shape::interval`'s rule for these, inline: the primitive at the
-        // box point nearest its centre.
-        ChildBound::Translated(o, prim) => {
-            let (min, max) = span();
-            let near = Vec3::ZERO.clamp(min + *o, max + *o).abs();
-            match prim {
-                Primitive::Sphere(s) => s.distance(near),
-                Primitive::Cuboid(b) => b.distance(near),
-                _ => prim.distance(near),
-            }
-        }
+    // `Shape::interval`'s rule for a translated primitive, inline: the
+    // primitive at the point of the segment's box nearest its centre.
+    let (p, q) = (ray.at(a), ray.at(b));
+    let (min, max) = (p.min(q), p.max(q));
+    let near = Vec3::ZERO.clamp(min + *o, max + *o).abs();
+    let lo = match prim {
+        Primitive::Sphere(s) => s.distance(near),
+        Primitive::Cuboid(b) => b.distance(near),
+        _ => prim.distance(near),
     };
     // Slack for the rounding of the bound.
     lo * c.inv_lipschitz < pad * (1.0 + 1e-4) + 1e-6
