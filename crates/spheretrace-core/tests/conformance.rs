@@ -265,3 +265,26 @@ fn lone_spheres_evaluate_as_the_program_does() {
         assert!(Program::compile(&s).single_sphere().is_none(), "{s:?}");
     }
 }
+
+/// The chunk evaluator's formula for each primitive repeats the scalar one
+/// operation for operation, so the packet marcher's values are those of the
+/// one-ray marchers bit for bit (which the render engines tests rely on).
+#[test]
+fn chunk_primitives_are_the_scalar_formulas_bit_for_bit() {
+    let mut rng = Rng::new(7);
+    for s in &primitives() {
+        let prog = Program::compile(s);
+        let mut e = Evaluator::new();
+        let pts = points(&mut rng, 400, 2.0);
+        for chunk in pts.chunks(LANES) {
+            let mut p = [[0.0; LANES]; 3];
+            for l in 0..LANES {
+                (p[0][l], p[1][l], p[2][l]) = (chunk[l].x, chunk[l].y, chunk[l].z);
+            }
+            let got = e.eval_chunk(&prog, p);
+            for (l, q) in chunk.iter().enumerate() {
+                assert_eq!(got[l].to_bits(), s.distance(*q).to_bits(), "{s:?} at {q}");
+            }
+        }
+    }
+}

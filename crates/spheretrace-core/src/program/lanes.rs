@@ -87,6 +87,17 @@ fn primitive(prim: &Primitive, p: &LanePoint) -> Lane {
                 r[i] = dx.max(dy).min(0.0) + (mx * mx + my * my).sqrt();
             }
         }
+        Primitive::Capsule(c) => {
+            // `Capsule::distance` with glam's operation order.
+            let (a, ba) = (c.a, c.b - c.a);
+            let bb = ba.length_squared();
+            for i in 0..LANES {
+                let pa = (x[i] - a.x, y[i] - a.y, z[i] - a.z);
+                let h = if bb > 0.0 { ((pa.0 * ba.x + pa.1 * ba.y + pa.2 * ba.z) / bb).clamp(0.0, 1.0) } else { 0.0 };
+                let q = (pa.0 - ba.x * h, pa.1 - ba.y * h, pa.2 - ba.z * h);
+                r[i] = (q.0 * q.0 + q.1 * q.1 + q.2 * q.2).sqrt() - c.radius;
+            }
+        }
         // The rest call the scalar formula lane by lane.
         other => return per_point(p, |q| other.distance(q)),
     }
