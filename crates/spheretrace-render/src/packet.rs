@@ -58,7 +58,7 @@ use crate::cull::{self, ChildLanes};
 use crate::march::Field;
 use crate::march::{plain_step, ChildBound, March, MarchParams, Next, Plain, PreparedField, Tracer};
 use crate::scene::{Epsilon, MarchMode};
-use crate::shade::{soft_shadow_start, ShadowRay, SoftShadow, SoftShadowLanes};
+use crate::shade::{plane_keeps_lit, soft_shadow_start, ShadowRay, SoftShadow, SoftShadowLanes};
 
 /// A candidate of the current packet: a child and the lanes it matters to
 /// (`u32::MAX` in the lanes whose live ray needs it, 0 elsewhere: masks
@@ -506,7 +506,28 @@ fn soft_shadows_impl(
     let mut lists = std::mem::take(&mut pt.shadow_lists);
     lists.clear();
     let mut ranges = Vec::with_capacity(rays.len());
-    for (r, (sray, k)) in rays.iter().enumerate() {
+    if culling && pt.data.bvh.is_none() && pt.data.groups.len() == 1 {
+        // Eight rays at a time.
+        let ids = &pt.data.groups[0].ids;
+        for (i, chunk) in rays.chunks(LANES).enumerate() {
+            for (l, start) in shadow_starts(pt.data, chunk, improved).iter().take(chunk.len()).enumerate() {
+                let Some((t, t1, mut keep)) = *start else {
+                    pt.segments.push((0.0, 0.0, 0.0, 0.0));
+                    ranges.push(0..0);
+                    continue;
+                };
+                pt.segments.push((t, t1, 0.0, 0.0));
+                let start = lists.len();
+                while keep != 0 {
+                    lists.push(ids[keep.trailing_zeros() as usize]);
+                    keep &= keep - 1;
+                }
+                ranges.push(start..lists.len());
+                pt.queue.push((i * LANES + l) as u32);
+            }
+        }
+    }
+    for (r, (sray, k)) in rays.iter().enumerate().skip(ranges.len()) {
         let Some((t, t1)) = soft_shadow_start(field, sray, *k, improved) else {
             pt.segments.push((0.0, 0.0, 0.0, 0.0));
             ranges.push(0..0);
@@ -606,6 +627,123 @@ fn soft_shadows_impl(
         }
     }
     (pt.tile, pt.packet, pt.slots, pt.masks) = saved;
+}
+
+/// [`soft_shadow_start`] for up to eight shadow rays at once, the rays in
+/// lanes, for a field whose children form one group of at most eight
+/// without a hierarchy: per ray its segment `(t, t1)` and its restriction
+/// (bit `k` for the group's child in lane `k`), or `None` for a ray that
+/// stays lit without a march. The scene box's intervals (`shadow_interval`,
+/// `Aabb::ray_interval`) and the box tests of the restriction
+/// (`ChildLanes::meeting` without the interval bounds) are the scalar
+/// ones, operation for operation, so the decisions are theirs bit for bit.
+#[inline(always)]
+// Lane loops, as elsewhere; `!(a > b)` on purpose: NaN compares as the
+// scalar tests' do.
+#[allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+fn shadow_starts(data: &PreparedField, rays: &[(ShadowRay, f32)], improved: bool) -> [Option<(f32, f32, u8)>; LANES] {
+    let mut out = [None; LANES];
+    let bounds = data.bounds;
+    if bounds.is_empty() || rays.is_empty() {
+        return out;
+    }
+    let (mut o, mut d, mut inv) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+    let (mut t_max, mut k) = ([0.0; LANES], [0.0; LANES]);
+    for l in 0..LANES {
+        // A short chunk repeats its last ray.
+        let (sray, kl) = &rays[l.min(rays.len() - 1)];
+        for a in 0..3 {
+            (o[a][l], d[a][l]) = (sray.ray.origin[a], sray.ray.dir[a]);
+            inv[a][l] = 1.0 / sray.ray.dir[a];
+        }
+        (t_max[l], k[l]) = (sray.t_max, *kl);
+    }
+    let mut flat = [[0u32; LANES]; 3];
+    for a in 0..3 {
+        for l in 0..LANES {
+            flat[a][l] = ((d[a][l] == 0.0) as u32).wrapping_neg();
+        }
+    }
+    let (bmin, bmax) = (bounds.min.to_array(), bounds.max.to_array());
+    // `shadow_interval` with `pad` in every lane: the box padded as
+    // `Aabb::pad` pads it, its `ray_interval`, clamped to `[0, t_max]`.
+    let interval = |pad: &Lanes| {
+        let (n, f, mut ok) = slab_lanes(bmin, bmax, pad, &o, &inv, &flat);
+        let (mut t0, mut t1) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            (t0[l], t1[l]) = (n[l].max(0.0), f[l].min(t_max[l]));
+            ok[l] &= ((n[l] <= f[l]) & (t0[l] <= t1[l])) as u32;
+        }
+        (t0, t1, ok)
+    };
+    let (_, exit, ok_box) = interval(&[0.0; LANES]);
+    let mut pad = [0.0; LANES];
+    for l in 0..LANES {
+        pad[l] = (exit[l] / k[l]).min(1e6);
+    }
+    let (t, t1, ok_pad) = interval(&pad);
+    // The restriction's box tests, child by child.
+    // (The pad of `restrict_to_segment`, grown as `meeting` grows it.)
+    let mut grow = [0.0; LANES];
+    for l in 0..LANES {
+        let pad = (t1[l] / k[l]).min(1e6);
+        grow[l] = pad.max(0.0);
+    }
+    let mut keep = [0u8; LANES];
+    for (bit, &id) in data.groups[0].ids.iter().enumerate() {
+        let Some(c) = data.children.get(id as usize) else {
+            break;
+        };
+        let (n, f, ok) = slab_lanes(c.min.to_array(), c.max.to_array(), &grow, &o, &inv, &flat);
+        for l in 0..LANES {
+            let yes = (ok[l] != 0) & (n[l] <= f[l]) & (n[l] <= t1[l]) & (f[l] >= t[l]);
+            keep[l] |= (yes as u8) << bit;
+        }
+    }
+    for (l, (sray, kl)) in rays.iter().enumerate() {
+        if ok_box[l] & ok_pad[l] == 0 || sray.max_steps == 0 || keep[l] == 0 {
+            continue;
+        }
+        if keep[l].count_ones() == 1 {
+            let c = &data.children[data.groups[0].ids[keep[l].trailing_zeros() as usize] as usize];
+            if c.plane.is_some_and(|plane| plane_keeps_lit(&plane, c.inv_lipschitz, sray, *kl, improved, t[l])) {
+                continue;
+            }
+        }
+        out[l] = Some((t[l], t1[l], keep[l]));
+    }
+    out
+}
+
+/// The slabs of the box `[min - grow, max + grow]` along the rays in the
+/// lanes (`inv` their reciprocal directions, `flat` all ones where a
+/// direction component is zero), as `Aabb::ray_interval` and
+/// `ChildLanes::meeting` take them: the entry and exit, and all ones where
+/// the box is not empty and no flat component lies outside it (the entry
+/// may still exceed the exit).
+#[inline(always)]
+#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(a > b)`: NaN as the scalar tests
+fn slab_lanes(
+    min: [f32; 3],
+    max: [f32; 3],
+    grow: &Lanes,
+    o: &[Lanes; 3],
+    inv: &[Lanes; 3],
+    flat: &[[u32; LANES]; 3],
+) -> (Lanes, Lanes, [u32; LANES]) {
+    let (mut near, mut far, mut ok) = ([f32::NEG_INFINITY; LANES], [f32::INFINITY; LANES], [1u32; LANES]);
+    for a in 0..3 {
+        for l in 0..LANES {
+            let (lo, hi) = (min[a] - grow[l], max[a] + grow[l]);
+            let x = (lo - o[a][l]) * inv[a][l];
+            let y = (hi - o[a][l]) * inv[a][l];
+            let flat = flat[a][l] != 0;
+            ok[l] &= (!(lo > hi) & !(flat & ((o[a][l] < lo) | (o[a][l] > hi)))) as u32;
+            near[l] = if flat { near[l] } else { near[l].max(x.min(y)) };
+            far[l] = if flat { far[l] } else { far[l].min(x.max(y)) };
+        }
+    }
+    (near, far, ok)
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -1007,4 +1145,73 @@ fn eval_child(ev: &mut Evaluator, data: &PreparedField, c: usize, p: &[Lanes; 3]
         r[l] = d[l] * inv;
     }
     r
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::test_rng::Rng;
+    use spheretrace_core::{cuboid, plane, sphere, torus, union, Shape};
+
+    /// The batched soft-shadow set-up decides as `soft_shadow_start` does
+    /// ray by ray: the same segment, bit for bit, and the same
+    /// restriction, on rays from random points in random directions
+    /// (some with zero components), some leaving the ground toward the
+    /// sky.
+    #[test]
+    fn shadow_starts_are_soft_shadow_start() {
+        let mut rng = Rng(11);
+        for scene in 0..6 {
+            let mut v: Vec<Shape> = vec![plane(Vec3::Y, 0.0)];
+            for i in 0..(2 + scene) {
+                let at = rng.v(3.0) + Vec3::new(0.0, 3.2, 0.0);
+                let s = rng.f(0.2, 0.9);
+                v.push(match i % 3 {
+                    0 => sphere(s).translate(at.x, at.y, at.z),
+                    1 => cuboid(Vec3::splat(s)).translate(at.x, at.y, at.z),
+                    _ => torus(s, 0.3 * s).rotate_x(40.0).translate(at.x, at.y, at.z),
+                });
+            }
+            let data = PreparedField::new(&union(v), true);
+            let mut field = Field::prepared(&data);
+            let mut rays = Vec::new();
+            for i in 0..203 {
+                let origin = if i % 3 == 0 { Vec3::new(rng.f(-6.0, 6.0), 1e-3, rng.f(-6.0, 6.0)) } else { rng.v(6.0) };
+                let mut dir = rng.v(1.0).normalize_or(Vec3::Y);
+                if i % 7 == 0 {
+                    dir.x = 0.0;
+                }
+                if i % 11 == 0 {
+                    dir = Vec3::Y;
+                }
+                let t_max = if i % 2 == 0 { f32::INFINITY } else { rng.f(0.5, 20.0) };
+                let sray = ShadowRay { ray: Ray { origin, dir }, t_max, max_steps: 64, threshold: 1e-3 };
+                rays.push((sray, rng.f(2.0, 40.0)));
+            }
+            let mut marched = 0;
+            for improved in [false, true] {
+                for (i, chunk) in rays.chunks(LANES).enumerate() {
+                    let got = shadow_starts(&data, chunk, improved);
+                    for (l, (sray, k)) in chunk.iter().enumerate() {
+                        let want = soft_shadow_start(&mut field, sray, *k, improved).map(|(t, t1)| {
+                            let list = field.restriction().expect("a list").to_vec();
+                            (t.to_bits(), t1.to_bits(), list)
+                        });
+                        field.unrestrict();
+                        let got = got[l].map(|(t, t1, mut keep)| {
+                            let mut list = Vec::new();
+                            while keep != 0 {
+                                list.push(data.groups[0].ids[keep.trailing_zeros() as usize]);
+                                keep &= keep - 1;
+                            }
+                            (t.to_bits(), t1.to_bits(), list)
+                        });
+                        assert_eq!(got, want, "scene {scene}, ray {}: {sray:?}, k {k}", i * LANES + l);
+                        marched += want.is_some() as u32;
+                    }
+                }
+            }
+            assert!(marched > 20, "scene {scene}: only {marched} rays march");
+        }
+    }
 }

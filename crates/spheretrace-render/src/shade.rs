@@ -230,7 +230,7 @@ pub(crate) fn soft_shadow_start(field: &mut Field<'_>, sray: &ShadowRay, k: f32,
 /// first one is the classic term. Both must be at least 1.25 (well clear of
 /// 1, for the rounding of the samples); the improved bound is used only
 /// for `s <= 0.9`, where `h² − y²` keeps its digits.
-fn plane_keeps_lit(plane: &Plane, inv_l: f32, sray: &ShadowRay, k: f32, improved: bool, t0: f32) -> bool {
+pub(crate) fn plane_keeps_lit(plane: &Plane, inv_l: f32, sray: &ShadowRay, k: f32, improved: bool, t0: f32) -> bool {
     let s = plane.normal.dot(sray.ray.dir) * inv_l;
     let at_origin = plane.distance(sray.ray.origin) * inv_l;
     let p0 = sray.ray.at(t0);
