@@ -50,6 +50,7 @@
 //! time when the CPU has them.
 
 use glam::{Vec3, Vec3A};
+use spheretrace_core::aabb::Aabb;
 use spheretrace_core::primitives::Primitive;
 use spheretrace_core::program::{sphere_lanes, Backend, Evaluator, LANES};
 
@@ -667,21 +668,28 @@ fn shadow_starts(data: &PreparedField, rays: &[(ShadowRay, f32)], improved: bool
     let (bmin, bmax) = (bounds.min.to_array(), bounds.max.to_array());
     // `shadow_interval` with `pad` in every lane: the box padded as
     // `Aabb::pad` pads it, its `ray_interval`, clamped to `[0, t_max]`.
-    let interval = |pad: &Lanes| {
-        let (n, f, mut ok) = slab_lanes(bmin, bmax, pad, &o, &inv, &flat);
+    #[inline(always)]
+    fn interval(
+        (min, max): ([f32; 3], [f32; 3]),
+        pad: &Lanes,
+        (o, inv, flat): (&[Lanes; 3], &[Lanes; 3], &[[u32; LANES]; 3]),
+        t_max: &Lanes,
+    ) -> (Lanes, Lanes, [u32; LANES]) {
+        let (n, f, mut ok) = slab_lanes(min, max, Some(pad), o, inv, flat);
         let (mut t0, mut t1) = ([0.0; LANES], [0.0; LANES]);
         for l in 0..LANES {
             (t0[l], t1[l]) = (n[l].max(0.0), f[l].min(t_max[l]));
             ok[l] &= ((n[l] <= f[l]) & (t0[l] <= t1[l])) as u32;
         }
         (t0, t1, ok)
-    };
-    let (_, exit, ok_box) = interval(&[0.0; LANES]);
+    }
+    let rays_lanes = (&o, &inv, &flat);
+    let (_, exit, ok_box) = interval((bmin, bmax), &[0.0; LANES], rays_lanes, &t_max);
     let mut pad = [0.0; LANES];
     for l in 0..LANES {
         pad[l] = (exit[l] / k[l]).min(1e6);
     }
-    let (t, t1, ok_pad) = interval(&pad);
+    let (t, t1, ok_pad) = interval((bmin, bmax), &pad, rays_lanes, &t_max);
     // The restriction's box tests, child by child.
     // (The pad of `restrict_to_segment`, grown as `meeting` grows it.)
     let mut grow = [0.0; LANES];
@@ -694,7 +702,7 @@ fn shadow_starts(data: &PreparedField, rays: &[(ShadowRay, f32)], improved: bool
         let Some(c) = data.children.get(id as usize) else {
             break;
         };
-        let (n, f, ok) = slab_lanes(c.min.to_array(), c.max.to_array(), &grow, &o, &inv, &flat);
+        let (n, f, ok) = slab_lanes(c.min.to_array(), c.max.to_array(), Some(&grow), &o, &inv, &flat);
         for l in 0..LANES {
             let yes = (ok[l] != 0) & (n[l] <= f[l]) & (n[l] <= t1[l]) & (f[l] >= t[l]);
             keep[l] |= (yes as u8) << bit;
@@ -715,18 +723,47 @@ fn shadow_starts(data: &PreparedField, rays: &[(ShadowRay, f32)], improved: bool
     out
 }
 
-/// The slabs of the box `[min - grow, max + grow]` along the rays in the
-/// lanes (`inv` their reciprocal directions, `flat` all ones where a
-/// direction component is zero), as `Aabb::ray_interval` and
-/// `ChildLanes::meeting` take them: the entry and exit, and all ones where
-/// the box is not empty and no flat component lies outside it (the entry
-/// may still exceed the exit).
+/// [`MarchParams::segment`] of up to eight rays at once, with
+/// `Aabb::ray_interval`'s operations, so the same segments bit for bit.
+#[inline(always)]
+#[allow(clippy::needless_range_loop)] // lane loops, as elsewhere
+fn segments_lanes(bounds: &Aabb, params: &MarchParams, rays: &[Ray]) -> [Option<(f32, f32, f32)>; LANES] {
+    let mut out = [None; LANES];
+    if bounds.is_empty() || params.max_steps == 0 {
+        return out;
+    }
+    let (mut o, mut inv, mut flat) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3], [[0u32; LANES]; 3]);
+    for l in 0..LANES {
+        // A short chunk repeats its last ray.
+        let ray = &rays[l.min(rays.len() - 1)];
+        for a in 0..3 {
+            o[a][l] = ray.origin[a];
+            inv[a][l] = 1.0 / ray.dir[a];
+            flat[a][l] = ((ray.dir[a] == 0.0) as u32).wrapping_neg();
+        }
+    }
+    let (n, f, ok) = slab_lanes(bounds.min.to_array(), bounds.max.to_array(), None, &o, &inv, &flat);
+    for l in 0..rays.len() {
+        let (t_start, t_end) = (n[l].max(params.t_min), f[l].min(params.max_distance));
+        if ok[l] != 0 && n[l] <= f[l] && t_start <= t_end {
+            out[l] = Some((n[l], t_start, t_end));
+        }
+    }
+    out
+}
+
+/// The slabs of the box `[min - grow, max + grow]` (`[min, max]` without
+/// `grow`) along the rays in the lanes (`inv` their reciprocal directions,
+/// `flat` all ones where a direction component is zero), as
+/// `Aabb::ray_interval` and `ChildLanes::meeting` take them: the entry and
+/// exit, and all ones where the box is not empty and no flat component
+/// lies outside it (the entry may still exceed the exit).
 #[inline(always)]
 #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(a > b)`: NaN as the scalar tests
 fn slab_lanes(
     min: [f32; 3],
     max: [f32; 3],
-    grow: &Lanes,
+    grow: Option<&Lanes>,
     o: &[Lanes; 3],
     inv: &[Lanes; 3],
     flat: &[[u32; LANES]; 3],
@@ -734,7 +771,10 @@ fn slab_lanes(
     let (mut near, mut far, mut ok) = ([f32::NEG_INFINITY; LANES], [f32::INFINITY; LANES], [1u32; LANES]);
     for a in 0..3 {
         for l in 0..LANES {
-            let (lo, hi) = (min[a] - grow[l], max[a] + grow[l]);
+            let (lo, hi) = match grow {
+                Some(g) => (min[a] - g[l], max[a] + g[l]),
+                None => (min[a], max[a]),
+            };
             let x = (lo - o[a][l]) * inv[a][l];
             let y = (hi - o[a][l]) * inv[a][l];
             let flat = flat[a][l] != 0;
@@ -779,8 +819,12 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     let mut needed = std::mem::take(&mut pt.needed);
     needed.clear();
     needed.resize(words, 0);
+    let mut segments = [None; LANES];
     for (r, ray) in rays.iter().enumerate() {
-        let Some((box_in, t_start, t_end)) = params.segment(&data.bounds, ray) else {
+        if r % LANES == 0 {
+            segments = segments_lanes(&data.bounds, params, &rays[r..(r + LANES).min(rays.len())]);
+        }
+        let Some((box_in, t_start, t_end)) = segments[r % LANES] else {
             pt.segments.push((0.0, 0.0, 0.0, 0.0));
             continue;
         };
@@ -1152,6 +1196,58 @@ mod tests {
     use super::*;
     use crate::test_rng::Rng;
     use spheretrace_core::{cuboid, plane, sphere, torus, union, Shape};
+
+    /// The batched primary segments are `MarchParams::segment`'s, bit for
+    /// bit: rays with zero direction components, origins inside and
+    /// outside, finite and unbounded boxes, `t_min` and `max_distance`
+    /// cutting the box.
+    #[test]
+    fn segments_lanes_are_march_params_segment() {
+        let mut rng = Rng(5);
+        let boxes = [
+            Aabb::new(Vec3::new(-1.0, -0.5, -2.0), Vec3::new(1.5, 0.5, 0.0)),
+            Aabb::new(
+                Vec3::new(f32::NEG_INFINITY, -1.0, f32::NEG_INFINITY),
+                Vec3::new(f32::INFINITY, 0.0, f32::INFINITY),
+            ),
+            Aabb::new(Vec3::splat(-0.0), Vec3::splat(0.0)),
+        ];
+        let mut some = 0;
+        for (b, bounds) in boxes.iter().enumerate() {
+            for (t_min, max_distance) in [(0.0, 100.0), (1.5, 100.0), (0.0, 2.0)] {
+                let params = MarchParams {
+                    max_steps: 64,
+                    max_distance,
+                    epsilon: Epsilon::Absolute(1e-3),
+                    footprint: crate::camera::Footprint::ZERO,
+                    t_min,
+                    inside: crate::march::InsideStart::MarchOut,
+                    mode: MarchMode::Hart,
+                };
+                let rays: Vec<Ray> = (0..203)
+                    .map(|i| {
+                        let mut dir = rng.v(1.0).normalize_or(Vec3::Z);
+                        for a in 0..3 {
+                            if (i >> a) % 4 == 0 {
+                                dir[a] = 0.0;
+                            }
+                        }
+                        let origin = if i % 5 == 0 { Vec3::ZERO } else { rng.v(4.0) };
+                        Ray { origin, dir }
+                    })
+                    .collect();
+                for chunk in rays.chunks(LANES) {
+                    let got = segments_lanes(bounds, &params, chunk);
+                    for (l, ray) in chunk.iter().enumerate() {
+                        let bits = |s: Option<(f32, f32, f32)>| s.map(|(a, b, c)| [a, b, c].map(f32::to_bits));
+                        assert_eq!(bits(got[l]), bits(params.segment(bounds, ray)), "box {b}, {ray:?}, {params:?}");
+                        some += got[l].is_some() as u32;
+                    }
+                }
+            }
+        }
+        assert!(some > 300, "{some}");
+    }
 
     /// The batched soft-shadow set-up decides as `soft_shadow_start` does
     /// ray by ray: the same segment, bit for bit, and the same
