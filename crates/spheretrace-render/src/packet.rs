@@ -125,8 +125,13 @@ impl<'a> PacketTracer<'a> {
     /// # Panics
     /// If `data` holds no programs.
     pub fn new(data: &'a PreparedField) -> PacketTracer<'a> {
+        PacketTracer::with_evaluator(data, Evaluator::new())
+    }
+
+    /// [`PacketTracer::new`] whose SIMD code is that of `evaluator`'s
+    /// backend.
+    fn with_evaluator(data: &'a PreparedField, evaluator: Evaluator) -> PacketTracer<'a> {
         assert!(data.is_compiled(), "the packet marcher needs compiled programs");
-        let evaluator = Evaluator::new();
         PacketTracer {
             data,
             backend: evaluator.backend(),
@@ -1135,6 +1140,12 @@ fn set_lanes(pt: &mut PacketTracer<'_>, lane_ray: &[u32; LANES], update: u8, liv
 /// each lane.
 #[inline(always)]
 fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes, [u32; LANES]) {
+    #[cfg(target_arch = "x86_64")]
+    if pt.backend == Backend::Avx2 && !pt.data.children.is_empty() {
+        // SAFETY: the evaluator's backend is AVX2 only when the CPU has
+        // AVX2 and FMA (`Backend::is_available`).
+        return unsafe { eval_packet_avx2(pt, p) };
+    }
     let data = pt.data;
     let progs = data.programs.as_ref().expect("compiled");
     let mut best = [f32::INFINITY; LANES];
@@ -1178,6 +1189,76 @@ fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes, [u32; LANES
     (best, winner)
 }
 
+/// [`eval_packet`] for a union, in AVX2 registers: the same operations in
+/// the same order, lane by lane (the box distance with `_mm256_max_ps`, the
+/// instruction `Vec3A::max` is in `Field::distance`), so the same values
+/// bit for bit, with the best values and winners kept in registers from
+/// one candidate to the next.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline]
+unsafe fn eval_packet_avx2(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes, [u32; LANES]) {
+    use std::arch::x86_64::*;
+    let data = pt.data;
+    let (px, py, pz) = (_mm256_loadu_ps(p[0].as_ptr()), _mm256_loadu_ps(p[1].as_ptr()), _mm256_loadu_ps(p[2].as_ptr()));
+    let zero = _mm256_setzero_ps();
+    let mut best = _mm256_set1_ps(f32::INFINITY);
+    let mut winner = _mm256_set1_epi32(NONE as i32);
+    let PacketTracer { evaluator, packet, .. } = pt;
+    for c in packet.iter() {
+        let lanes = _mm256_loadu_si256(c.lanes.as_ptr().cast());
+        // `(min - q).max(q - max).max(0)`, then its squared length.
+        let axis = |q: __m256, min: f32, max: f32| {
+            let e = _mm256_max_ps(_mm256_sub_ps(_mm256_set1_ps(min), q), _mm256_sub_ps(q, _mm256_set1_ps(max)));
+            _mm256_max_ps(e, zero)
+        };
+        let (ex, ey, ez) = (axis(px, c.min[0], c.max[0]), axis(py, c.min[1], c.max[1]), axis(pz, c.min[2], c.max[2]));
+        let d2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ex, ex), _mm256_mul_ps(ey, ey)), _mm256_mul_ps(ez, ez));
+        let want = _mm256_and_ps(
+            _mm256_cmp_ps::<_CMP_GT_OQ>(best, zero),
+            _mm256_cmp_ps::<_CMP_LT_OQ>(d2, _mm256_mul_ps(best, best)),
+        );
+        let need = _mm256_and_ps(_mm256_castsi256_ps(lanes), want);
+        let d = match c.sphere {
+            // `sphere_lanes`: `|p + offset| - r`, then `1/L`.
+            Some((o, r)) => {
+                let (x, y, z) = (
+                    _mm256_add_ps(px, _mm256_set1_ps(o.x)),
+                    _mm256_add_ps(py, _mm256_set1_ps(o.y)),
+                    _mm256_add_ps(pz, _mm256_set1_ps(o.z)),
+                );
+                let s = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(x, x), _mm256_mul_ps(y, y)), _mm256_mul_ps(z, z));
+                let d = _mm256_sub_ps(_mm256_sqrt_ps(s), _mm256_set1_ps(r));
+                _mm256_mul_ps(d, _mm256_set1_ps(c.inv_lipschitz))
+            }
+            // (The masks are all ones or all zeros, so their sign bits tell.)
+            None if _mm256_testz_ps(need, need) == 0 => {
+                let d = eval_child_avx2(evaluator, data, c.child as usize, p);
+                _mm256_loadu_ps(d.as_ptr())
+            }
+            None => continue,
+        };
+        let better = _mm256_and_ps(need, _mm256_cmp_ps::<_CMP_LT_OQ>(d, best));
+        best = _mm256_blendv_ps(best, d, better);
+        let child = _mm256_castsi256_ps(_mm256_set1_epi32(c.child as i32));
+        winner = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(winner), child, better));
+    }
+    let (mut b, mut w) = ([0.0; LANES], [0u32; LANES]);
+    _mm256_storeu_ps(b.as_mut_ptr(), best);
+    _mm256_storeu_si256(w.as_mut_ptr().cast(), winner);
+    (b, w)
+}
+
+/// [`eval_child`] out of line: inlined, its primitives' formulas at the
+/// packet's points were hoisted out of the candidate loop, computed for
+/// every call whatever the children are.
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+#[inline(never)]
+unsafe fn eval_child_avx2(ev: &mut Evaluator, data: &PreparedField, c: usize, p: &[Lanes; 3]) -> Lanes {
+    eval_child(ev, data, c, p)
+}
+
 /// `D_c/L_c` of child `c` at the eight points.
 #[inline(always)]
 fn eval_child(ev: &mut Evaluator, data: &PreparedField, c: usize, p: &[Lanes; 3]) -> Lanes {
@@ -1196,6 +1277,72 @@ mod tests {
     use super::*;
     use crate::test_rng::Rng;
     use spheretrace_core::{cuboid, plane, sphere, torus, union, Shape};
+
+    /// The marcher compiled for AVX2 (with its own union evaluation in
+    /// intrinsics) and the portable one give the same marches, soft shadows
+    /// and point values bit for bit, on scenes of spheres, boxes, planes and
+    /// complex children.
+    #[test]
+    fn backends_agree() {
+        let Some(avx2) = Evaluator::with_backend(Backend::Avx2) else {
+            return;
+        };
+        let portable = Evaluator::with_backend(Backend::Portable).expect("always available");
+        for name in ["default", "many", "spheres", "csg"] {
+            let scene = crate::scenes::builtin(name).expect("a built-in scene");
+            let data = PreparedField::new(&scene.shape, true);
+            let camera = RayGenerator::new(&scene.camera, 64, 36).expect("a camera");
+            let params = MarchParams {
+                max_steps: 200,
+                max_distance: 100.0,
+                epsilon: Epsilon::Absolute(1e-4),
+                footprint: crate::camera::Footprint::ZERO,
+                t_min: 0.0,
+                inside: crate::march::InsideStart::MarchOut,
+                mode: MarchMode::Hart,
+            };
+            let mut tracers = [
+                PacketTracer::with_evaluator(&data, avx2.clone()),
+                PacketTracer::with_evaluator(&data, portable.clone()),
+            ];
+            let mut field = Field::prepared(&data);
+            let mut hits = 0;
+            for y0 in (0..36).step_by(8) {
+                for x0 in (0..64).step_by(8) {
+                    let (x1, y1) = ((x0 + 8).min(64), (y0 + 8).min(36));
+                    let mut rays = Vec::new();
+                    for j in y0..y1 {
+                        rays.extend((x0..x1).map(|i| camera.pixel_ray(i, j)));
+                    }
+                    let mut out = [Vec::new(), Vec::new()];
+                    let (mut shadows, mut values) = ([Vec::new(), Vec::new()], [Vec::new(), Vec::new()]);
+                    for (k, t) in tracers.iter_mut().enumerate() {
+                        t.tile_candidates(&camera, (x0 as f32, y0 as f32), (x1 as f32, y1 as f32), 0.01);
+                        t.trace(&rays, &params, &mut out[k]);
+                        let srays: Vec<(ShadowRay, f32)> = rays
+                            .iter()
+                            .zip(&out[0])
+                            .filter(|(_, m)| m.is_hit())
+                            .map(|(r, m)| {
+                                let ray = Ray { origin: r.at(m.t * 0.999), dir: Vec3::new(0.4, 0.8, 0.2).normalize() };
+                                (ShadowRay { ray, t_max: f32::INFINITY, max_steps: 64, threshold: 1e-4 }, 12.0)
+                            })
+                            .collect();
+                        t.soft_shadows(&mut field, &srays, x0 % 16 == 0, &mut shadows[k]);
+                        let points: Vec<Vec3> = srays.iter().map(|(s, _)| s.ray.at(0.1)).collect();
+                        t.eval_points(&points, &mut values[k]);
+                    }
+                    let key = |m: &March| (m.outcome, m.t.to_bits(), m.steps, m.winner);
+                    assert_eq!(out[0].iter().map(key).collect::<Vec<_>>(), out[1].iter().map(key).collect::<Vec<_>>());
+                    let bits = |v: &Vec<f32>| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(&shadows[0]), bits(&shadows[1]), "{name}");
+                    assert_eq!(bits(&values[0]), bits(&values[1]), "{name}");
+                    hits += out[0].iter().filter(|m| m.is_hit()).count();
+                }
+            }
+            assert!(hits > 100, "{name}: {hits} hits");
+        }
+    }
 
     /// The batched primary segments are `MarchParams::segment`'s, bit for
     /// bit: rays with zero direction components, origins inside and
