@@ -74,6 +74,8 @@ struct Candidate {
     max: [f32; 3],
     inv_lipschitz: f32,
     sphere: Option<(Vec3, f32)>,
+    /// For a lone plane, its normal and offset (inline in the AVX2 code).
+    plane: Option<(Vec3, f32)>,
 }
 
 impl Candidate {
@@ -87,6 +89,7 @@ impl Candidate {
             max: c.max.to_array(),
             inv_lipschitz: c.inv_lipschitz,
             sphere: progs.children[child as usize].single_sphere(),
+            plane: progs.children[child as usize].single_plane(),
         }
     }
 }
@@ -1230,6 +1233,15 @@ unsafe fn eval_packet_avx2(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes,
                 let s = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(x, x), _mm256_mul_ps(y, y)), _mm256_mul_ps(z, z));
                 let d = _mm256_sub_ps(_mm256_sqrt_ps(s), _mm256_set1_ps(r));
                 _mm256_mul_ps(d, _mm256_set1_ps(c.inv_lipschitz))
+            }
+            // `Evaluator::eval_chunk` of a plane program: `p·n - offset`.
+            None if c.plane.is_some() => {
+                let (n, offset) = c.plane.unwrap_or_default();
+                let dot = _mm256_add_ps(
+                    _mm256_add_ps(_mm256_mul_ps(px, _mm256_set1_ps(n.x)), _mm256_mul_ps(py, _mm256_set1_ps(n.y))),
+                    _mm256_mul_ps(pz, _mm256_set1_ps(n.z)),
+                );
+                _mm256_mul_ps(_mm256_sub_ps(dot, _mm256_set1_ps(offset)), _mm256_set1_ps(c.inv_lipschitz))
             }
             // (The masks are all ones or all zeros, so their sign bits tell.)
             None if _mm256_testz_ps(need, need) == 0 => {

@@ -150,6 +150,16 @@ impl Program {
         }
     }
 
+    /// `Some((normal, offset))` when the program is one plane on the input
+    /// point, `dot(p, normal) - offset` (with the operations of
+    /// [`Evaluator::eval_chunk`]: `p.x·n.x + p.y·n.y + p.z·n.z - offset`).
+    pub fn single_plane(&self) -> Option<(Vec3, f32)> {
+        match &self.0.instrs[..] {
+            [Instr::Prim { p: 0, prim: Primitive::Plane(pl), .. }] => Some((pl.normal, pl.offset)),
+            _ => None,
+        }
+    }
+
     /// Number of point registers (at least 1: `P[0]` is the input).
     pub fn point_registers(&self) -> usize {
         self.0.point_regs
