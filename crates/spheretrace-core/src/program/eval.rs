@@ -219,7 +219,9 @@ impl Evaluator {
         if let Some(r) = lanes::run_single(&prog.instrs, &p) {
             return r;
         }
-        self.reserve(program);
+        if self.lane_points.len() < prog.point_regs || self.lane_values.len() < prog.value_regs {
+            self.reserve(program);
+        }
         self.lane_points[0] = p;
         lanes::run_chunk(&prog.instrs, &mut self.lane_points, &mut self.lane_values);
         self.lane_values[prog.output as usize]
