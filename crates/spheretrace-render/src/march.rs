@@ -148,6 +148,16 @@ pub(crate) struct Child {
     pub material: Option<Material>,
 }
 
+impl Child {
+    /// A (translated) sphere: [`Field::distance`] evaluates it wherever
+    /// the best value so far is positive, without its box test, which
+    /// costs about as much as the sphere and cannot lower the minimum of
+    /// an exact child (its distance is at least its box distance).
+    pub(crate) fn skips_box_test(&self) -> bool {
+        matches!(self.bound, ChildBound::Translated(_, Primitive::Sphere(_)))
+    }
+}
+
 /// The material [`PreparedField::material`] gives every point of `child`
 /// when that does not depend on the point: the child is one material tag
 /// over a subtree without tags (the tag), or has no tag at all (the root's
@@ -463,16 +473,20 @@ impl<'a> Field<'a> {
         // In child order, each child whose box is nearer than the best
         // value so far: box distances are true distances, so a farther
         // child cannot lower the minimum (compared squared, to save the
-        // square roots). Once inside an object (best <= 0) the value is a
-        // safe bound already.
+        // square roots); spheres without the test
+        // (`Child::skips_box_test`). Once inside an object (best <= 0) the
+        // value is a safe bound already.
         let n = if self.restricted { self.active.len() } else { data.children.len() };
         let mut best = f32::INFINITY;
         let mut winner = u32::MAX;
         for k in 0..n {
             let i = if self.restricted { self.active[k] as usize } else { k };
             let c = &data.children[i];
-            let d2 = (c.min - q).max(q - c.max).max(Vec3A::ZERO).length_squared();
-            if best > 0.0 && d2 < best * best {
+            let near = c.skips_box_test() || {
+                let d2 = (c.min - q).max(q - c.max).max(Vec3A::ZERO).length_squared();
+                d2 < best * best
+            };
+            if best > 0.0 && near {
                 let d = data.child_distance(&mut self.evaluator, i, p);
                 if d < best {
                     (best, winner) = (d, i as u32);

@@ -73,6 +73,9 @@ struct Candidate {
     min: [f32; 3],
     max: [f32; 3],
     inv_lipschitz: f32,
+    /// `Child::skips_box_test`: the culling rule takes this child wherever
+    /// the best value is positive.
+    boxless: bool,
     sphere: Option<(Vec3, f32)>,
     /// For a lone plane, its normal and offset (inline in the AVX2 code).
     plane: Option<(Vec3, f32)>,
@@ -88,6 +91,7 @@ impl Candidate {
             min: c.min.to_array(),
             max: c.max.to_array(),
             inv_lipschitz: c.inv_lipschitz,
+            boxless: c.skips_box_test(),
             sphere: progs.children[child as usize].single_sphere(),
             plane: progs.children[child as usize].single_plane(),
         }
@@ -1173,7 +1177,7 @@ fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes, [u32; LANES
             let ey = (min[1] - p[1][l]).max(p[1][l] - max[1]).max(0.0);
             let ez = (min[2] - p[2][l]).max(p[2][l] - max[2]).max(0.0);
             let d2 = ex * ex + ey * ey + ez * ez;
-            let want = (best[l] > 0.0) & (d2 < best[l] * best[l]);
+            let want = (best[l] > 0.0) & (c.boxless | (d2 < best[l] * best[l]));
             need[l] = c.lanes[l] & (want as u32).wrapping_neg();
         }
         // A lone sphere costs less than a mispredicted branch: evaluate it
@@ -1210,30 +1214,46 @@ unsafe fn eval_packet_avx2(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes,
     let PacketTracer { evaluator, packet, .. } = pt;
     for c in packet.iter() {
         let lanes = _mm256_loadu_si256(c.lanes.as_ptr().cast());
-        // `(min - q).max(q - max).max(0)`, then its squared length.
-        let axis = |q: __m256, min: f32, max: f32| {
-            let e = _mm256_max_ps(_mm256_sub_ps(_mm256_set1_ps(min), q), _mm256_sub_ps(q, _mm256_set1_ps(max)));
-            _mm256_max_ps(e, zero)
+        let positive = _mm256_cmp_ps::<_CMP_GT_OQ>(best, zero);
+        // `sphere_lanes`: `|p + offset| - r`, then `1/L`.
+        let sphere = |(o, r): (Vec3, f32)| {
+            let (x, y, z) = (
+                _mm256_add_ps(px, _mm256_set1_ps(o.x)),
+                _mm256_add_ps(py, _mm256_set1_ps(o.y)),
+                _mm256_add_ps(pz, _mm256_set1_ps(o.z)),
+            );
+            let s = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(x, x), _mm256_mul_ps(y, y)), _mm256_mul_ps(z, z));
+            let d = _mm256_sub_ps(_mm256_sqrt_ps(s), _mm256_set1_ps(r));
+            _mm256_mul_ps(d, _mm256_set1_ps(c.inv_lipschitz))
         };
-        let (ex, ey, ez) = (axis(px, c.min[0], c.max[0]), axis(py, c.min[1], c.max[1]), axis(pz, c.min[2], c.max[2]));
-        let d2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ex, ex), _mm256_mul_ps(ey, ey)), _mm256_mul_ps(ez, ez));
-        let want = _mm256_and_ps(
-            _mm256_cmp_ps::<_CMP_GT_OQ>(best, zero),
-            _mm256_cmp_ps::<_CMP_LT_OQ>(d2, _mm256_mul_ps(best, best)),
-        );
+        // The lanes of `need` where `d` is below the best value take it.
+        let take = |best: &mut __m256, winner: &mut __m256i, d: __m256, need: __m256| {
+            let better = _mm256_and_ps(need, _mm256_cmp_ps::<_CMP_LT_OQ>(d, *best));
+            *best = _mm256_blendv_ps(*best, d, better);
+            let child = _mm256_castsi256_ps(_mm256_set1_epi32(c.child as i32));
+            *winner = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(*winner), child, better));
+        };
+        if let (true, Some(s)) = (c.boxless, c.sphere) {
+            // The common case on its own: a sphere, no box test.
+            take(&mut best, &mut winner, sphere(s), _mm256_and_ps(_mm256_castsi256_ps(lanes), positive));
+            continue;
+        }
+        let want = if c.boxless {
+            positive
+        } else {
+            // `(min - q).max(q - max).max(0)`, then its squared length.
+            let axis = |q: __m256, min: f32, max: f32| {
+                let e = _mm256_max_ps(_mm256_sub_ps(_mm256_set1_ps(min), q), _mm256_sub_ps(q, _mm256_set1_ps(max)));
+                _mm256_max_ps(e, zero)
+            };
+            let (ex, ey, ez) =
+                (axis(px, c.min[0], c.max[0]), axis(py, c.min[1], c.max[1]), axis(pz, c.min[2], c.max[2]));
+            let d2 = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(ex, ex), _mm256_mul_ps(ey, ey)), _mm256_mul_ps(ez, ez));
+            _mm256_and_ps(positive, _mm256_cmp_ps::<_CMP_LT_OQ>(d2, _mm256_mul_ps(best, best)))
+        };
         let need = _mm256_and_ps(_mm256_castsi256_ps(lanes), want);
         let d = match c.sphere {
-            // `sphere_lanes`: `|p + offset| - r`, then `1/L`.
-            Some((o, r)) => {
-                let (x, y, z) = (
-                    _mm256_add_ps(px, _mm256_set1_ps(o.x)),
-                    _mm256_add_ps(py, _mm256_set1_ps(o.y)),
-                    _mm256_add_ps(pz, _mm256_set1_ps(o.z)),
-                );
-                let s = _mm256_add_ps(_mm256_add_ps(_mm256_mul_ps(x, x), _mm256_mul_ps(y, y)), _mm256_mul_ps(z, z));
-                let d = _mm256_sub_ps(_mm256_sqrt_ps(s), _mm256_set1_ps(r));
-                _mm256_mul_ps(d, _mm256_set1_ps(c.inv_lipschitz))
-            }
+            Some(s) => sphere(s),
             // `Evaluator::eval_chunk` of a plane program: `p·n - offset`.
             None if c.plane.is_some() => {
                 let (n, offset) = c.plane.unwrap_or_default();
@@ -1250,10 +1270,7 @@ unsafe fn eval_packet_avx2(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes,
             }
             None => continue,
         };
-        let better = _mm256_and_ps(need, _mm256_cmp_ps::<_CMP_LT_OQ>(d, best));
-        best = _mm256_blendv_ps(best, d, better);
-        let child = _mm256_castsi256_ps(_mm256_set1_epi32(c.child as i32));
-        winner = _mm256_castps_si256(_mm256_blendv_ps(_mm256_castsi256_ps(winner), child, better));
+        take(&mut best, &mut winner, d, need);
     }
     let (mut b, mut w) = ([0.0; LANES], [0u32; LANES]);
     _mm256_storeu_ps(b.as_mut_ptr(), best);
