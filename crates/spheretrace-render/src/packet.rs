@@ -1134,6 +1134,14 @@ fn set_lanes(pt: &mut PacketTracer<'_>, lane_ray: &[u32; LANES], update: u8, liv
             continue;
         }
         let r = lane_ray[l] as usize;
+        if words == 1 {
+            // (Most tiles: at most 64 candidates, one word.)
+            let m = pt.masks[r];
+            for (c, &k) in pt.packet.iter_mut().zip(&pt.slots) {
+                c.lanes[l] = ((m >> (k % 64)) as u32 & 1).wrapping_neg();
+            }
+            continue;
+        }
         let masks = &pt.masks[r * words..(r + 1) * words];
         for (c, &k) in pt.packet.iter_mut().zip(&pt.slots) {
             let bit = (masks[(k / 64) as usize] >> (k % 64)) & 1 != 0;
