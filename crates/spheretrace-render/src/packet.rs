@@ -1260,11 +1260,10 @@ unsafe fn eval_packet_avx2(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes,
             _mm256_and_ps(positive, _mm256_cmp_ps::<_CMP_LT_OQ>(d2, _mm256_mul_ps(best, best)))
         };
         let need = _mm256_and_ps(_mm256_castsi256_ps(lanes), want);
-        let d = match c.sphere {
-            Some(s) => sphere(s),
+        let d = match (c.sphere, c.plane) {
+            (Some(s), _) => sphere(s),
             // `Evaluator::eval_chunk` of a plane program: `p·n - offset`.
-            None if c.plane.is_some() => {
-                let (n, offset) = c.plane.unwrap_or_default();
+            (None, Some((n, offset))) => {
                 let dot = _mm256_add_ps(
                     _mm256_add_ps(_mm256_mul_ps(px, _mm256_set1_ps(n.x)), _mm256_mul_ps(py, _mm256_set1_ps(n.y))),
                     _mm256_mul_ps(pz, _mm256_set1_ps(n.z)),
@@ -1272,11 +1271,11 @@ unsafe fn eval_packet_avx2(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes,
                 _mm256_mul_ps(_mm256_sub_ps(dot, _mm256_set1_ps(offset)), _mm256_set1_ps(c.inv_lipschitz))
             }
             // (The masks are all ones or all zeros, so their sign bits tell.)
-            None if _mm256_testz_ps(need, need) == 0 => {
+            (None, None) if _mm256_testz_ps(need, need) == 0 => {
                 let d = eval_child_avx2(evaluator, data, c.child as usize, p);
                 _mm256_loadu_ps(d.as_ptr())
             }
-            None => continue,
+            (None, None) => continue,
         };
         take(&mut best, &mut winner, d, need);
     }
