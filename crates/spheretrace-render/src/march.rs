@@ -373,10 +373,11 @@ impl PreparedField {
 /// Scenes are usually a union of objects, and a point is near only a few of
 /// them. When the root is a union (possibly under a material tag),
 /// [`Field::distance`] goes through the children in order and skips every
-/// child whose box is at least as far as the best value so far: its true distance is at least its box distance, so
-/// skipping it cannot raise the result above the true distance to the
-/// union. (Spheres are not box-tested: evaluating one costs as much.) For exact children the result equals the reference `min`
-/// exactly; for bounds it may be larger than the reference value but is
+/// child whose box is at least as far as the best value so far: its true
+/// distance is at least its box distance, so skipping it cannot raise the
+/// result above the true distance to the union. (Spheres are not
+/// box-tested: evaluating one costs as much.) For exact children the result
+/// equals the reference `min` exactly; for bounds it may be larger than the reference value but is
 /// still a bound. Each child's value is divided by its own Lipschitz bound
 /// rather than the scene's, so one twisted or displaced object does not
 /// shrink the steps everywhere. Unions of more than eight children are

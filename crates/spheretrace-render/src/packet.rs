@@ -519,9 +519,8 @@ fn soft_shadows_impl(
     let mut lists = std::mem::take(&mut pt.shadow_lists);
     lists.clear();
     let mut ranges = Vec::with_capacity(rays.len());
-    if culling && pt.data.bvh.is_none() && pt.data.groups.len() == 1 {
+    if culling && pt.data.bvh.is_none() && pt.data.children.len() <= cull::WIDTH {
         // Eight rays at a time.
-        let ids = &pt.data.groups[0].ids;
         for (i, chunk) in rays.chunks(LANES).enumerate() {
             for (l, start) in shadow_starts(pt.data, chunk, improved).iter().take(chunk.len()).enumerate() {
                 let Some((t, t1, mut keep)) = *start else {
@@ -532,7 +531,7 @@ fn soft_shadows_impl(
                 pt.segments.push((t, t1, 0.0, 0.0));
                 let start = lists.len();
                 while keep != 0 {
-                    lists.push(ids[keep.trailing_zeros() as usize]);
+                    lists.push(keep.trailing_zeros());
                     keep &= keep - 1;
                 }
                 ranges.push(start..lists.len());
@@ -643,65 +642,33 @@ fn soft_shadows_impl(
 }
 
 /// [`soft_shadow_start`] for up to eight shadow rays at once, the rays in
-/// lanes, for a field whose children form one group of at most eight
-/// without a hierarchy: per ray its segment `(t, t1)` and its restriction
-/// (bit `k` for the group's child in lane `k`), or `None` for a ray that
-/// stays lit without a march. The scene box's intervals (`shadow_interval`,
-/// `Aabb::ray_interval`) and the box tests of the restriction
-/// (`ChildLanes::meeting` without the interval bounds) are the scalar
-/// ones, operation for operation, so the decisions are theirs bit for bit.
+/// lanes, for a field of at most eight children without a hierarchy: per
+/// ray its segment `(t, t1)` and its restriction (bit `k` for child `k`),
+/// or `None` for a ray that stays lit without a march. The scene box's
+/// intervals (`shadow_interval`, `Aabb::ray_interval`) and the box tests
+/// of the restriction (`ChildLanes::meeting` without the interval bounds)
+/// are the scalar ones, operation for operation, so the decisions are
+/// theirs bit for bit.
 #[inline(always)]
-// Lane loops, as elsewhere; `!(a > b)` on purpose: NaN compares as the
-// scalar tests' do.
-#[allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+#[allow(clippy::needless_range_loop)] // lane loops, as elsewhere
 fn shadow_starts(data: &PreparedField, rays: &[(ShadowRay, f32)], improved: bool) -> [Option<(f32, f32, u8)>; LANES] {
     let mut out = [None; LANES];
     let bounds = data.bounds;
     if bounds.is_empty() || rays.is_empty() {
         return out;
     }
-    let (mut o, mut d, mut inv) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3], [[0.0; LANES]; 3]);
+    let lanes = SlabRays::new(rays.len(), |l| &rays[l].0.ray);
     let (mut t_max, mut k) = ([0.0; LANES], [0.0; LANES]);
     for l in 0..LANES {
-        // A short chunk repeats its last ray.
         let (sray, kl) = &rays[l.min(rays.len() - 1)];
-        for a in 0..3 {
-            (o[a][l], d[a][l]) = (sray.ray.origin[a], sray.ray.dir[a]);
-            inv[a][l] = 1.0 / sray.ray.dir[a];
-        }
         (t_max[l], k[l]) = (sray.t_max, *kl);
     }
-    let mut flat = [[0u32; LANES]; 3];
-    for a in 0..3 {
-        for l in 0..LANES {
-            flat[a][l] = ((d[a][l] == 0.0) as u32).wrapping_neg();
-        }
-    }
-    let (bmin, bmax) = (bounds.min.to_array(), bounds.max.to_array());
-    // `shadow_interval` with `pad` in every lane: the box padded as
-    // `Aabb::pad` pads it, its `ray_interval`, clamped to `[0, t_max]`.
-    #[inline(always)]
-    fn interval(
-        (min, max): ([f32; 3], [f32; 3]),
-        pad: &Lanes,
-        (o, inv, flat): (&[Lanes; 3], &[Lanes; 3], &[[u32; LANES]; 3]),
-        t_max: &Lanes,
-    ) -> (Lanes, Lanes, [u32; LANES]) {
-        let (n, f, mut ok) = slab_lanes(min, max, Some(pad), o, inv, flat);
-        let (mut t0, mut t1) = ([0.0; LANES], [0.0; LANES]);
-        for l in 0..LANES {
-            (t0[l], t1[l]) = (n[l].max(0.0), f[l].min(t_max[l]));
-            ok[l] &= ((n[l] <= f[l]) & (t0[l] <= t1[l])) as u32;
-        }
-        (t0, t1, ok)
-    }
-    let rays_lanes = (&o, &inv, &flat);
-    let (_, exit, ok_box) = interval((bmin, bmax), &[0.0; LANES], rays_lanes, &t_max);
+    let (_, exit, ok_box) = lanes.shadow_interval(&bounds, &[0.0; LANES], &t_max);
     let mut pad = [0.0; LANES];
     for l in 0..LANES {
         pad[l] = (exit[l] / k[l]).min(1e6);
     }
-    let (t, t1, ok_pad) = interval((bmin, bmax), &pad, rays_lanes, &t_max);
+    let (t, t1, ok_pad) = lanes.shadow_interval(&bounds, &pad, &t_max);
     // The restriction's box tests, child by child.
     // (The pad of `restrict_to_segment`, grown as `meeting` grows it.)
     let mut grow = [0.0; LANES];
@@ -710,11 +677,8 @@ fn shadow_starts(data: &PreparedField, rays: &[(ShadowRay, f32)], improved: bool
         grow[l] = pad.max(0.0);
     }
     let mut keep = [0u8; LANES];
-    for (bit, &id) in data.groups[0].ids.iter().enumerate() {
-        let Some(c) = data.children.get(id as usize) else {
-            break;
-        };
-        let (n, f, ok) = slab_lanes(c.min.to_array(), c.max.to_array(), Some(&grow), &o, &inv, &flat);
+    for (bit, c) in data.children.iter().enumerate() {
+        let (n, f, ok) = lanes.slabs(c.min.to_array(), c.max.to_array(), Some(&grow));
         for l in 0..LANES {
             let yes = (ok[l] != 0) & (n[l] <= f[l]) & (n[l] <= t1[l]) & (f[l] >= t[l]);
             keep[l] |= (yes as u8) << bit;
@@ -725,7 +689,7 @@ fn shadow_starts(data: &PreparedField, rays: &[(ShadowRay, f32)], improved: bool
             continue;
         }
         if keep[l].count_ones() == 1 {
-            let c = &data.children[data.groups[0].ids[keep[l].trailing_zeros() as usize] as usize];
+            let c = &data.children[keep[l].trailing_zeros() as usize];
             if c.plane.is_some_and(|plane| plane_keeps_lit(&plane, c.inv_lipschitz, sray, *kl, improved, t[l])) {
                 continue;
             }
@@ -735,67 +699,97 @@ fn shadow_starts(data: &PreparedField, rays: &[(ShadowRay, f32)], improved: bool
     out
 }
 
-/// [`MarchParams::segment`] of up to eight rays at once, with
+/// [`MarchParams::segment`] of the first `n` rays of `lanes`, with
 /// `Aabb::ray_interval`'s operations, so the same segments bit for bit.
 #[inline(always)]
-#[allow(clippy::needless_range_loop)] // lane loops, as elsewhere
-fn segments_lanes(bounds: &Aabb, params: &MarchParams, rays: &[Ray]) -> [Option<(f32, f32, f32)>; LANES] {
+fn segments_lanes(bounds: &Aabb, params: &MarchParams, lanes: &SlabRays, n: usize) -> [Option<(f32, f32, f32)>; LANES] {
     let mut out = [None; LANES];
     if bounds.is_empty() || params.max_steps == 0 {
         return out;
     }
-    let (mut o, mut inv, mut flat) = ([[0.0; LANES]; 3], [[0.0; LANES]; 3], [[0u32; LANES]; 3]);
-    for l in 0..LANES {
-        // A short chunk repeats its last ray.
-        let ray = &rays[l.min(rays.len() - 1)];
-        for a in 0..3 {
-            o[a][l] = ray.origin[a];
-            inv[a][l] = 1.0 / ray.dir[a];
-            flat[a][l] = ((ray.dir[a] == 0.0) as u32).wrapping_neg();
-        }
-    }
-    let (n, f, ok) = slab_lanes(bounds.min.to_array(), bounds.max.to_array(), None, &o, &inv, &flat);
-    for l in 0..rays.len() {
-        let (t_start, t_end) = (n[l].max(params.t_min), f[l].min(params.max_distance));
-        if ok[l] != 0 && n[l] <= f[l] && t_start <= t_end {
-            out[l] = Some((n[l], t_start, t_end));
+    let (near, far, ok) = lanes.slabs(bounds.min.to_array(), bounds.max.to_array(), None);
+    for (l, out) in out.iter_mut().enumerate().take(n) {
+        let (t_start, t_end) = (near[l].max(params.t_min), far[l].min(params.max_distance));
+        if ok[l] != 0 && near[l] <= far[l] && t_start <= t_end {
+            *out = Some((near[l], t_start, t_end));
         }
     }
     out
 }
 
-/// The slabs of the box `[min - grow, max + grow]` (`[min, max]` without
-/// `grow`) along the rays in the lanes (`inv` their reciprocal directions,
-/// `flat` all ones where a direction component is zero), as
-/// `Aabb::ray_interval` and `ChildLanes::meeting` take them: the entry and
-/// exit, and all ones where the box is not empty and no flat component
-/// lies outside it (the entry may still exceed the exit).
-#[inline(always)]
-#[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(a > b)`: NaN as the scalar tests
-fn slab_lanes(
-    min: [f32; 3],
-    max: [f32; 3],
-    grow: Option<&Lanes>,
-    o: &[Lanes; 3],
-    inv: &[Lanes; 3],
-    flat: &[[u32; LANES]; 3],
-) -> (Lanes, Lanes, [u32; LANES]) {
-    let (mut near, mut far, mut ok) = ([f32::NEG_INFINITY; LANES], [f32::INFINITY; LANES], [1u32; LANES]);
-    for a in 0..3 {
+/// Up to eight rays in lanes for slab tests: their origins, reciprocal
+/// directions (`1/d` per component, as `Aabb::ray_interval` and the
+/// culling tests take them) and, all ones, the components of the
+/// direction that are zero.
+struct SlabRays {
+    o: [Lanes; 3],
+    inv: [Lanes; 3],
+    flat: [[u32; LANES]; 3],
+}
+
+impl SlabRays {
+    /// The rays `ray(0..n)`; a short chunk repeats its last ray.
+    #[inline(always)]
+    fn new<'r>(n: usize, ray: impl Fn(usize) -> &'r Ray) -> SlabRays {
+        let mut s = SlabRays { o: [[0.0; LANES]; 3], inv: [[0.0; LANES]; 3], flat: [[0; LANES]; 3] };
         for l in 0..LANES {
-            let (lo, hi) = match grow {
-                Some(g) => (min[a] - g[l], max[a] + g[l]),
-                None => (min[a], max[a]),
-            };
-            let x = (lo - o[a][l]) * inv[a][l];
-            let y = (hi - o[a][l]) * inv[a][l];
-            let flat = flat[a][l] != 0;
-            ok[l] &= (!(lo > hi) & !(flat & ((o[a][l] < lo) | (o[a][l] > hi)))) as u32;
-            near[l] = if flat { near[l] } else { near[l].max(x.min(y)) };
-            far[l] = if flat { far[l] } else { far[l].min(x.max(y)) };
+            let ray = ray(l.min(n - 1));
+            for a in 0..3 {
+                s.o[a][l] = ray.origin[a];
+                s.inv[a][l] = 1.0 / ray.dir[a];
+                s.flat[a][l] = ((ray.dir[a] == 0.0) as u32).wrapping_neg();
+            }
         }
+        s
     }
-    (near, far, ok)
+
+    /// `shadow_interval` with `pad` in every lane: `bounds` padded as
+    /// `Aabb::pad` pads it, its `ray_interval`, clamped to `[0, t_max]`;
+    /// all ones where that is not empty. (A function rather than a
+    /// closure, which the compiler did not inline.)
+    #[inline(always)]
+    #[allow(clippy::needless_range_loop)] // lane loops, as elsewhere
+    fn shadow_interval(&self, bounds: &Aabb, pad: &Lanes, t_max: &Lanes) -> (Lanes, Lanes, [u32; LANES]) {
+        let (n, f, mut ok) = self.slabs(bounds.min.to_array(), bounds.max.to_array(), Some(pad));
+        let (mut t0, mut t1) = ([0.0; LANES], [0.0; LANES]);
+        for l in 0..LANES {
+            (t0[l], t1[l]) = (n[l].max(0.0), f[l].min(t_max[l]));
+            ok[l] &= ((n[l] <= f[l]) & (t0[l] <= t1[l])) as u32;
+        }
+        (t0, t1, ok)
+    }
+
+    /// The reciprocal direction of the ray in lane `l`.
+    fn inv(&self, l: usize) -> [f32; 3] {
+        [self.inv[0][l], self.inv[1][l], self.inv[2][l]]
+    }
+
+    /// The slabs of the box `[min - grow, max + grow]` (`[min, max]`
+    /// without `grow`) along the rays, as `Aabb::ray_interval` and
+    /// `ChildLanes::meeting` take them: the entry and exit, and all ones
+    /// where the box is not empty and no flat component lies outside it
+    /// (the entry may still exceed the exit).
+    #[inline(always)]
+    #[allow(clippy::neg_cmp_op_on_partial_ord)] // `!(a > b)`: NaN as the scalar tests
+    fn slabs(&self, min: [f32; 3], max: [f32; 3], grow: Option<&Lanes>) -> (Lanes, Lanes, [u32; LANES]) {
+        let (o, inv) = (&self.o, &self.inv);
+        let (mut near, mut far, mut ok) = ([f32::NEG_INFINITY; LANES], [f32::INFINITY; LANES], [1u32; LANES]);
+        for a in 0..3 {
+            for l in 0..LANES {
+                let (lo, hi) = match grow {
+                    Some(g) => (min[a] - g[l], max[a] + g[l]),
+                    None => (min[a], max[a]),
+                };
+                let x = (lo - o[a][l]) * inv[a][l];
+                let y = (hi - o[a][l]) * inv[a][l];
+                let flat = self.flat[a][l] != 0;
+                ok[l] &= (!(lo > hi) & !(flat & ((o[a][l] < lo) | (o[a][l] > hi)))) as u32;
+                near[l] = if flat { near[l] } else { near[l].max(x.min(y)) };
+                far[l] = if flat { far[l] } else { far[l].min(x.max(y)) };
+            }
+        }
+        (near, far, ok)
+    }
 }
 
 #[cfg(target_arch = "x86_64")]
@@ -831,10 +825,12 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     let mut needed = std::mem::take(&mut pt.needed);
     needed.clear();
     needed.resize(words, 0);
-    let mut segments = [None; LANES];
+    let (mut lanes, mut segments) = (None, [None; LANES]);
     for (r, ray) in rays.iter().enumerate() {
         if r % LANES == 0 {
-            segments = segments_lanes(&data.bounds, params, &rays[r..(r + LANES).min(rays.len())]);
+            let chunk = &rays[r..(r + LANES).min(rays.len())];
+            let l = lanes.insert(SlabRays::new(chunk.len(), |l| &chunk[l]));
+            segments = segments_lanes(&data.bounds, params, l, chunk.len());
         }
         let Some((box_in, t_start, t_end)) = segments[r % LANES] else {
             pt.segments.push((0.0, 0.0, 0.0, 0.0));
@@ -843,7 +839,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
         let pad = params.pad(t_end);
         pt.segments.push((box_in, t_start, t_end, pad));
         if culling {
-            let inv = [1.0 / ray.dir.x, 1.0 / ray.dir.y, 1.0 / ray.dir.z];
+            let inv = lanes.as_ref().expect("set at the chunk's first ray").inv(r % LANES);
             let m = &mut pt.masks[r * words..(r + 1) * words];
             // Tile candidate k is lane k % 8 of group k / 8.
             for (g, group) in pt.tile_groups.iter().enumerate() {
@@ -1420,7 +1416,7 @@ mod tests {
                     })
                     .collect();
                 for chunk in rays.chunks(LANES) {
-                    let got = segments_lanes(bounds, &params, chunk);
+                    let got = segments_lanes(bounds, &params, &SlabRays::new(chunk.len(), |l| &chunk[l]), chunk.len());
                     for (l, ray) in chunk.iter().enumerate() {
                         let bits = |s: Option<(f32, f32, f32)>| s.map(|(a, b, c)| [a, b, c].map(f32::to_bits));
                         assert_eq!(bits(got[l]), bits(params.segment(bounds, ray)), "box {b}, {ray:?}, {params:?}");
@@ -1480,7 +1476,7 @@ mod tests {
                         let got = got[l].map(|(t, t1, mut keep)| {
                             let mut list = Vec::new();
                             while keep != 0 {
-                                list.push(data.groups[0].ids[keep.trailing_zeros() as usize]);
+                                list.push(keep.trailing_zeros());
                                 keep &= keep - 1;
                             }
                             (t.to_bits(), t1.to_bits(), list)
