@@ -815,25 +815,94 @@ fn edge_mask_by(pixel: impl Fn(usize) -> PixelSample, width: u32, height: u32) -
 /// Linux they are marked for transparent huge pages before their first
 /// write: filling a 1024² frame otherwise takes thousands of 4 KiB page
 /// faults, which cost more than tracing the rays of a simple scene.
+///
+/// A buffer of at least [`FRESH_MAP`] bytes asks for more capacity than
+/// that, so that glibc maps it fresh every time. Its mapping threshold
+/// moves up to the size of the largest mapped block freed (up to 32 MiB),
+/// so from the second frame of a process on, channels of a few MiB came
+/// from the heap, where `calloc` must clear them with `memset`: all six
+/// channels, the four a geometry render writes and the two it leaves
+/// alone. That tripled the cost of an empty 1024² frame (8 → 22 ms on 1
+/// thread). The capacity beyond `n` is address space only, never touched
+/// (elsewhere than glibc it is merely unused).
 fn frame_buffer<T: bytemuck::Zeroable>(n: usize) -> Vec<T> {
-    let v: Vec<T> = bytemuck::zeroed_vec(n);
+    let size = std::mem::size_of::<T>().max(1);
+    let mut v: Vec<T> = if n * size >= FRESH_MAP {
+        let mut v = bytemuck::zeroed_vec(n.max(MAPPED_ALWAYS.div_ceil(size)));
+        v.truncate(n);
+        v
+    } else {
+        bytemuck::zeroed_vec(n)
+    };
+    debug_assert_eq!(v.len(), n);
     #[cfg(target_os = "linux")]
-    advise_huge_pages(v.as_ptr().cast(), n * std::mem::size_of::<T>());
+    advise_huge_pages(v.as_mut_ptr().cast_const().cast(), v.capacity() * size);
     v
 }
 
-/// Asks for transparent huge pages on the 2 MiB pages wholly inside
-/// `[ptr, ptr + len)`; only advice, so failure is harmless.
+/// Channels of at least this many bytes get [`MAPPED_ALWAYS`] of capacity.
+const FRESH_MAP: usize = 1 << 20;
+
+/// A block above glibc's largest mapping threshold (32 MiB), which glibc
+/// always maps (and unmaps when freed) instead of taking from the heap.
+/// With glibc's 16-byte chunk header the mapping is 34 MiB, a whole
+/// number of 2 MiB pages, which Linux places on a 2 MiB boundary.
+const MAPPED_ALWAYS: usize = (34 << 20) - (4 << 10);
+
+/// Asks for transparent huge pages on the 2 MiB pages inside the
+/// allocation `[ptr, ptr + len)`; only advice, so failure is harmless.
+///
+/// A block that starts 16 bytes into a 2 MiB boundary (a fresh mapping
+/// from glibc, see [`MAPPED_ALWAYS`]) has its first 2 MiB page counted
+/// too: the bytes before `ptr` are the allocator's header of this block,
+/// in the same, already mapped 4 KiB page. Writing that header has already
+/// put a small page there, so the first 2 MiB would be faulted in 4 KiB
+/// at a time (512 faults a channel); it is collapsed into a huge page
+/// at once instead.
 #[cfg(target_os = "linux")]
 fn advise_huge_pages(ptr: *const u8, len: usize) {
     const HUGE: usize = 2 << 20;
-    let start = (ptr as usize).next_multiple_of(HUGE);
+    const PAGE: usize = 4 << 10;
+    // Linux's MADV_COLLAPSE (6.1 and later; older kernels refuse it).
+    const MADV_COLLAPSE: libc::c_int = 25;
+    let floor = ptr as usize / HUGE * HUGE;
+    let head = ptr as usize - floor < PAGE;
+    let start = if head { floor } else { (ptr as usize).next_multiple_of(HUGE) };
     let end = (ptr as usize + len) / HUGE * HUGE;
     if end > start {
-        // SAFETY: the range lies inside one live allocation owned by the
-        // caller; MADV_HUGEPAGE changes how it is backed, not its contents.
+        // SAFETY: the range lies inside one live mapping, that of the
+        // caller's allocation (and, for `head`, the page of its header);
+        // these calls change how it is backed, not its contents.
         unsafe {
             libc::madvise(start as *mut libc::c_void, end - start, libc::MADV_HUGEPAGE);
+            if head {
+                libc::madvise(start as *mut libc::c_void, HUGE, MADV_COLLAPSE);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Channels of every size come back zeroed and of the asked length,
+    /// also when a large block was just freed (which glibc would otherwise
+    /// hand out again from its heap) and when the previous one was written.
+    #[test]
+    fn frame_buffers_are_zeroed_at_every_size() {
+        for n in [0, 1, 1000, (1 << 20) / 12, (1 << 20) / 12 + 1, 1 << 20, 3 << 20] {
+            for _ in 0..2 {
+                let mut v: Vec<Vec3> = frame_buffer(n);
+                assert_eq!(v.len(), n);
+                assert!(v.iter().all(|&x| x == Vec3::ZERO), "n = {n}");
+                if n * 12 >= FRESH_MAP {
+                    assert!(v.capacity() * 12 >= MAPPED_ALWAYS, "n = {n}: capacity {}", v.capacity());
+                }
+                v.fill(Vec3::ONE);
+            }
+            let d: Vec<f32> = frame_buffer(n);
+            assert!(d.len() == n && d.iter().all(|&x| x == 0.0));
         }
     }
 }
