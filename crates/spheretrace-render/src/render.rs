@@ -24,7 +24,7 @@ use std::sync::atomic::{AtomicU64, Ordering};
 use glam::Vec3;
 use rayon::prelude::*;
 
-use crate::camera::{Ray, RayGenerator};
+use crate::camera::{Footprint, Ray, RayGenerator};
 use crate::frame::Frame;
 use crate::march::{Field, March, PreparedField};
 use crate::packet::PacketTracer;
@@ -590,6 +590,22 @@ struct PacketShadows {
     ao: Vec<f32>,
     points: Vec<Vec3>,
     values: Vec<f32>,
+    /// The mirror reflections of the packet's reflective hits: per ray
+    /// the index of its entry in `bounces`, whose hits' lights and
+    /// occlusion are traced with those of the primary hits.
+    reflection_of: Vec<Option<usize>>,
+    bounces: Vec<Bounce>,
+    reflected: Vec<Vec3>,
+}
+
+/// A primary hit's mirror ray ([`Shader::primary_reflection`]) and what it
+/// meets, with its range of `vis` as for the primary hits.
+struct Bounce {
+    ray: Ray,
+    footprint: Footprint,
+    hit: Option<Surface>,
+    range: (usize, usize),
+    ao: f32,
 }
 
 impl PacketShadows {
@@ -612,29 +628,35 @@ impl PacketShadows {
         self.slots.clear();
         self.by_light.iter_mut().for_each(Vec::clear);
         self.points.clear();
+        self.reflection_of.clear();
+        self.bounces.clear();
         for ((ray, m), &n) in rays.iter().zip(marches).zip(normals) {
             let s = shader.surface_given(ray, m, false, n);
             let start = self.vis.len();
             if let Some(s) = &s {
                 shader.occlusion_points(s, &mut self.points);
-                self.lights.clear();
-                shader.shadow_rays(ray, s, &mut self.lights);
-                for &(light, sray, k, direct) in &self.lights {
-                    self.direct.push(direct);
-                    match k {
-                        Some(k) if soft => {
-                            if self.by_light.len() <= light {
-                                self.by_light.resize_with(light + 1, Vec::new);
-                            }
-                            self.by_light[light].push((sray, k, self.vis.len()));
-                            self.vis.push(f32::NAN);
-                        }
-                        _ => self.vis.push(visibility(shader.field(), &sray, mode, k)),
-                    }
-                }
+                self.lights_of(shader, ray, s, soft);
             }
+            self.reflection_of.push(s.as_ref().and_then(|s| shader.primary_reflection(ray, s)).map(
+                |(ray, footprint)| {
+                    self.bounces.push(Bounce { ray, footprint, hit: None, range: (0, 0), ao: 1.0 });
+                    self.bounces.len() - 1
+                },
+            ));
             self.surfaces.push(s);
             self.ranges.push((start, self.vis.len()));
+        }
+        // The mirror rays, one at a time; the lights and occlusion of what
+        // they meet go with the primary hits'.
+        let mut bounces = std::mem::take(&mut self.bounces);
+        for b in &mut bounces {
+            let (_, hit) = shader.intersect(&b.ray, b.footprint);
+            let start = self.vis.len();
+            if let Some(h) = &hit {
+                shader.occlusion_points(h, &mut self.points);
+                self.lights_of(shader, &b.ray, h, soft);
+            }
+            (b.hit, b.range) = (hit, (start, self.vis.len()));
         }
         for (sray, k, slot) in self.by_light.iter().flatten() {
             self.soft.push((*sray, *k));
@@ -655,12 +677,45 @@ impl PacketShadows {
         for s in &self.surfaces {
             self.ao.push(s.as_ref().map_or(1.0, |s| shader.occlusion_from(s, &mut values)));
         }
+        for b in &mut bounces {
+            b.ao = b.hit.as_ref().map_or(1.0, |h| shader.occlusion_from(h, &mut values));
+        }
+        self.reflected.clear();
+        for b in &bounces {
+            let (a, e) = b.range;
+            let traced = Traced { vis: &self.vis[a..e], direct: &self.direct[a..e], ao: b.ao, reflected: None };
+            self.reflected.push(shader.shade_reflection(&b.ray, b.footprint, b.hit.as_ref(), traced));
+        }
+        self.bounces = bounces;
+    }
+
+    /// Queues the shadow rays of the lights at surface `s` seen along
+    /// `ray`: soft ones for [`PacketTracer::soft_shadows`], others traced
+    /// at once.
+    fn lights_of(&mut self, shader: &mut Shader<'_>, ray: &Ray, s: &Surface, soft: bool) {
+        let mode = shader.settings().shadows;
+        self.lights.clear();
+        shader.shadow_rays(ray, s, &mut self.lights);
+        for &(light, sray, k, direct) in &self.lights {
+            self.direct.push(direct);
+            match k {
+                Some(k) if soft => {
+                    if self.by_light.len() <= light {
+                        self.by_light.resize_with(light + 1, Vec::new);
+                    }
+                    self.by_light[light].push((sray, k, self.vis.len()));
+                    self.vis.push(f32::NAN);
+                }
+                _ => self.vis.push(visibility(shader.field(), &sray, mode, k)),
+            }
+        }
     }
 
     /// The visibilities of ray `k`'s lights.
     fn of(&self, k: usize) -> Traced<'_> {
         let (a, b) = self.ranges[k];
-        Traced { vis: &self.vis[a..b], direct: &self.direct[a..b], ao: self.ao[k] }
+        let reflected = self.reflection_of[k].map(|i| self.reflected[i]);
+        Traced { vis: &self.vis[a..b], direct: &self.direct[a..b], ao: self.ao[k], reflected }
     }
 }
 

@@ -468,6 +468,10 @@ pub(crate) struct Traced<'v> {
     pub vis: &'v [f32],
     pub direct: &'v [Vec3],
     pub ao: f32,
+    /// The colour seen in the surface's mirror direction
+    /// ([`Shader::reflection`]), when the surface reflects and that was
+    /// traced too; `None` traces it here.
+    pub reflected: Option<Vec3>,
 }
 
 /// A surface point found by a march.
@@ -618,7 +622,7 @@ impl<'a> Shader<'a> {
 
     /// Marches `ray` and, on a hit, gathers the surface point, normal and
     /// material.
-    fn intersect(&mut self, ray: &Ray, footprint: Footprint) -> (crate::march::March, Option<Surface>) {
+    pub(crate) fn intersect(&mut self, ray: &Ray, footprint: Footprint) -> (crate::march::March, Option<Surface>) {
         let params = self.params(footprint, 0.0);
         let m = march(&mut self.field, ray, &params);
         if !m.is_hit() {
@@ -706,6 +710,41 @@ impl<'a> Shader<'a> {
     ///
     /// `traced`, when given, holds the visibilities and occlusion at `s`
     /// traced elsewhere; otherwise they are traced here.
+    /// The mirror ray of `ray` at surface `s` and its footprint, where the
+    /// parent's footprint is `footprint`.
+    pub(crate) fn reflection(&self, ray: &Ray, s: &Surface, footprint: Footprint) -> (Ray, Footprint) {
+        let n = s.normal;
+        let dir = (ray.dir - 2.0 * ray.dir.dot(n) * n).normalize_or_zero();
+        let fp = footprint.continued(s.t);
+        // The bounced ray's ε starts as wide as the pixel footprint here:
+        // start it clear of that, or it would hit its own surface.
+        let eps = self.params(fp, 0.0).epsilon_at(0.0);
+        (Ray { origin: s.position + shadow_bias(s.t).max(2.0 * eps) * n, dir }, fp)
+    }
+
+    /// Whether shading `s` as a primary hit ([`Shader::sample`]) traces a
+    /// reflection: the mirror ray of `ray` there and its footprint.
+    pub(crate) fn primary_reflection(&self, ray: &Ray, s: &Surface) -> Option<(Ray, Footprint)> {
+        (s.material.reflectivity > 0.0 && self.settings.max_bounces > 0)
+            .then(|| self.reflection(ray, s, self.footprint))
+    }
+
+    /// The colour of a reflection of a primary hit: `hit`, the surface the
+    /// mirror ray `bounced` ([`Shader::primary_reflection`]) meets, shaded
+    /// with its secondary rays `traced` (or the background for a miss).
+    pub(crate) fn shade_reflection(
+        &mut self,
+        bounced: &Ray,
+        footprint: Footprint,
+        hit: Option<&Surface>,
+        traced: Traced<'_>,
+    ) -> Vec3 {
+        match hit {
+            Some(h) => self.shade(bounced, h, footprint, self.settings.max_bounces - 1, Some(traced)),
+            None => background(&self.settings.background, bounced.dir),
+        }
+    }
+
     fn shade(
         &mut self,
         ray: &Ray,
@@ -717,7 +756,6 @@ impl<'a> Shader<'a> {
         let settings = self.settings;
         let m = &s.material;
         let (p, n) = (s.position, s.normal);
-        let bias = shadow_bias(s.t);
 
         let ao = match (&settings.ao, traced) {
             (Some(_), Some(t)) => t.ao,
@@ -743,16 +781,16 @@ impl<'a> Shader<'a> {
 
         if m.reflectivity > 0.0 && bounces > 0 {
             let r = m.reflectivity.min(1.0);
-            let dir = (ray.dir - 2.0 * ray.dir.dot(n) * n).normalize_or_zero();
-            let fp = footprint.continued(s.t);
-            // The bounced ray's ε starts as wide as the pixel footprint here:
-            // start it clear of that, or it would hit its own surface.
-            let eps = self.params(fp, 0.0).epsilon_at(0.0);
-            let bounced = Ray { origin: p + bias.max(2.0 * eps) * n, dir };
-            let (_, hit) = self.intersect(&bounced, fp);
-            let reflected = match hit {
-                Some(h) => self.shade(&bounced, &h, fp, bounces - 1, None),
-                None => background(&settings.background, dir),
+            let reflected = match traced.and_then(|t| t.reflected) {
+                Some(c) => c,
+                None => {
+                    let (bounced, fp) = self.reflection(ray, s, footprint);
+                    let (_, hit) = self.intersect(&bounced, fp);
+                    match hit {
+                        Some(h) => self.shade(&bounced, &h, fp, bounces - 1, None),
+                        None => background(&settings.background, bounced.dir),
+                    }
+                }
             };
             color = color * (1.0 - r) + reflected * r;
         }
