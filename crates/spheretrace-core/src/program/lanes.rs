@@ -88,13 +88,23 @@ fn primitive(prim: &Primitive, p: &LanePoint) -> Lane {
             }
         }
         Primitive::Capsule(c) => {
-            // `Capsule::distance` with glam's operation order.
+            // `Capsule::distance` with glam's operation order, `clamp` as
+            // selects (the same values). `black_box` keeps the two loops
+            // apart: merged, LLVM's vectoriser made mostly scalar code of
+            // them (the default scene took 2.6% more instructions).
             let (a, ba) = (c.a, c.b - c.a);
             let bb = ba.length_squared();
+            let mut h = [0.0; LANES];
+            if bb > 0.0 {
+                for i in 0..LANES {
+                    let t = ((x[i] - a.x) * ba.x + (y[i] - a.y) * ba.y + (z[i] - a.z) * ba.z) / bb;
+                    let t = if t < 0.0 { 0.0 } else { t };
+                    h[i] = if t > 1.0 { 1.0 } else { t };
+                }
+            }
+            let h = std::hint::black_box(h);
             for i in 0..LANES {
-                let pa = (x[i] - a.x, y[i] - a.y, z[i] - a.z);
-                let h = if bb > 0.0 { ((pa.0 * ba.x + pa.1 * ba.y + pa.2 * ba.z) / bb).clamp(0.0, 1.0) } else { 0.0 };
-                let q = (pa.0 - ba.x * h, pa.1 - ba.y * h, pa.2 - ba.z * h);
+                let q = (x[i] - a.x - ba.x * h[i], y[i] - a.y - ba.y * h[i], z[i] - a.z - ba.z * h[i]);
                 r[i] = (q.0 * q.0 + q.1 * q.1 + q.2 * q.2).sqrt() - c.radius;
             }
         }
