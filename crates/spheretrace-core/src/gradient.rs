@@ -25,6 +25,12 @@ impl Shape {
         gradient(self, p, delta).1
     }
 
+    /// `(D(p), ∇D(p))`: the distance and [`Shape::gradient`] in one walk
+    /// of the tree. The distance is [`Shape::distance`]'s.
+    pub fn distance_and_gradient(&self, p: Vec3, delta: f32) -> (f32, Vec3) {
+        gradient(self, p, delta)
+    }
+
     /// The unit normal from [`Shape::gradient`], or zero where it vanishes.
     pub fn normal_smooth(&self, p: Vec3, delta: f32) -> Vec3 {
         self.gradient(p, delta).normalize_or_zero()
@@ -124,7 +130,9 @@ fn gradient(shape: &Shape, p: Vec3, delta: f32) -> (f32, Vec3) {
             (d.abs() - t, if d < 0.0 { -g } else { g })
         }
         Node::Material { shape: child, .. } => gradient(child, p, delta),
-        // Primitives and domain maps: central differences of this subtree.
+        // Primitives: central differences, the seven values at once.
+        Node::Primitive(prim) => crate::program::primitive_gradient(prim, p, delta),
+        // Domain maps: central differences of this subtree.
         _ => (shape.distance(p), shape.gradient_central(p, delta)),
     }
 }

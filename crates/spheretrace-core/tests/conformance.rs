@@ -288,3 +288,28 @@ fn chunk_primitives_are_the_scalar_formulas_bit_for_bit() {
         }
     }
 }
+
+/// The tree gradient of a primitive (its central differences, the seven
+/// values in one chunk) is `Shape::gradient_central` bit for bit, and its
+/// value is the primitive's distance; a union takes the gradient of the
+/// child with the smaller value.
+#[test]
+fn primitive_gradients_are_the_scalar_central_differences_bit_for_bit() {
+    let mut rng = Rng::new(11);
+    let prims = primitives();
+    for (i, s) in prims.iter().enumerate() {
+        let other = &prims[(i + 1) % prims.len()].translate(0.3, -0.2, 0.1);
+        let both = union([s.clone(), other.clone()]);
+        for q in points(&mut rng, 300, 2.0) {
+            for delta in [1e-3, 2.5e-4] {
+                let bits = |v: Vec3| v.to_array().map(f32::to_bits);
+                let want = s.gradient_central(q, delta);
+                let (d, g) = s.distance_and_gradient(q, delta);
+                assert_eq!(bits(g), bits(want), "{s:?} at {q}");
+                assert_eq!(d.to_bits(), s.distance(q).to_bits(), "{s:?} at {q}");
+                let near = if other.distance(q) < s.distance(q) { other.gradient(q, delta) } else { want };
+                assert_eq!(bits(both.gradient(q, delta)), bits(near), "{s:?} in a union at {q}");
+            }
+        }
+    }
+}

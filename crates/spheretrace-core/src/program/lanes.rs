@@ -114,6 +114,21 @@ fn primitive(prim: &Primitive, p: &LanePoint) -> Lane {
     r
 }
 
+/// `(D(p), ∇D(p))` of a primitive with the gradient by central differences
+/// ([`Shape::gradient_central`](crate::Shape::gradient_central)), its seven
+/// values in the lanes of one chunk: the same points and formulas, so the
+/// same bits as seven scalar evaluations.
+pub(crate) fn primitive_gradient(prim: &Primitive, p: Vec3, delta: f32) -> (f32, Vec3) {
+    let (dx, dy, dz) = (Vec3::new(delta, 0.0, 0.0), Vec3::new(0.0, delta, 0.0), Vec3::new(0.0, 0.0, delta));
+    let q = [p + dx, p - dx, p + dy, p - dy, p + dz, p - dz, p, p];
+    let mut lanes = [[0.0; LANES]; 3];
+    for (l, q) in q.iter().enumerate() {
+        (lanes[0][l], lanes[1][l], lanes[2][l]) = (q.x, q.y, q.z);
+    }
+    let d = primitive(prim, &lanes);
+    (d[6], Vec3::new(d[0] - d[1], d[2] - d[3], d[4] - d[5]) / (2.0 * delta))
+}
+
 /// `q = |p| - h + r; |max(q, 0)| + min(max(q), 0) - r` (sdBox, sdRoundBox).
 #[inline(always)]
 fn box_distance(x: f32, y: f32, z: f32, h: Vec3, radius: f32) -> f32 {

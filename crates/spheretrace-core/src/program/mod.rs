@@ -78,6 +78,7 @@ use crate::primitives::Primitive;
 use crate::shape::{BoolOp, Shape};
 
 pub use eval::{Backend, Evaluator};
+pub(crate) use lanes::primitive_gradient;
 
 /// The value of a [`Program::single_sphere`] program at eight points:
 /// what [`Evaluator::eval_chunk`] gives for it, bit for bit (the same
