@@ -54,7 +54,7 @@ use spheretrace_core::aabb::Aabb;
 use spheretrace_core::primitives::Primitive;
 use spheretrace_core::program::{sphere_lanes, Backend, Evaluator, LANES};
 
-use crate::camera::{Ray, RayGenerator};
+use crate::camera::{Footprint, Ray, RayGenerator};
 use crate::cull::{self, ChildLanes};
 use crate::march::Field;
 use crate::march::{plain_step, ChildBound, March, MarchParams, Next, Plain, PreparedField, Tracer};
@@ -252,8 +252,43 @@ impl<'a> PacketTracer<'a> {
             // SAFETY: the evaluator's backend is AVX2 only when the CPU has
             // AVX2 and FMA (`Backend::is_available`).
             Backend::Avx2 => unsafe { trace_avx2(self, rays, params, out) },
-            _ => trace_impl(self, rays, params, out),
+            _ => trace_impl::<false>(self, rays, params, &[], out),
         }
+    }
+
+    /// Marches rays that go anywhere, ray `i` with `params` but its own
+    /// pixel footprint `footprints[i]` (mirror rays, each as wide as its
+    /// pixel's cone where it leaves the surface): the marches of
+    /// [`march`](crate::march::march) with those parameters, bit for bit.
+    /// Every child is a candidate; the primary rays' candidates are kept.
+    /// Returns `false`, leaving `out` empty, for a field searched through
+    /// its hierarchy.
+    ///
+    /// # Panics
+    /// If the slices differ in length.
+    pub(crate) fn trace_anywhere(
+        &mut self,
+        rays: &[Ray],
+        params: &MarchParams,
+        footprints: &[Footprint],
+        out: &mut Vec<March>,
+    ) -> bool {
+        assert_eq!(rays.len(), footprints.len(), "trace_anywhere: slices differ in length");
+        out.clear();
+        if self.data.bvh.is_some() {
+            return false;
+        }
+        let saved = (std::mem::take(&mut self.tile), std::mem::take(&mut self.tile_groups));
+        self.tile.extend(0..self.data.children.len() as u32);
+        cull::group(&self.data.children, &self.tile, &mut self.tile_groups);
+        match self.backend {
+            #[cfg(target_arch = "x86_64")]
+            // SAFETY: as in `trace`.
+            Backend::Avx2 => unsafe { trace_anywhere_avx2(self, rays, params, footprints, out) },
+            _ => trace_impl::<true>(self, rays, params, footprints, out),
+        }
+        (self.tile, self.tile_groups) = saved;
+        true
     }
 }
 
@@ -795,15 +830,39 @@ impl SlabRays {
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 unsafe fn trace_avx2(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out: &mut Vec<March>) {
-    trace_impl(pt, rays, params, out)
+    trace_impl::<false>(pt, rays, params, &[], out)
+}
+
+#[cfg(target_arch = "x86_64")]
+#[target_feature(enable = "avx2,fma")]
+unsafe fn trace_anywhere_avx2(
+    pt: &mut PacketTracer<'_>,
+    rays: &[Ray],
+    params: &MarchParams,
+    footprints: &[Footprint],
+    out: &mut Vec<March>,
+) {
+    trace_impl::<true>(pt, rays, params, footprints, out)
 }
 
 type Lanes = [f32; LANES];
 
 const NONE: u32 = u32::MAX;
 
+/// The march of [`PacketTracer::trace`]; with `OWN_FOOTPRINT`, ray `r`
+/// marches with `params` but footprint `footprints[r]`
+/// ([`PacketTracer::trace_anywhere`]).
 #[inline(always)]
-fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out: &mut Vec<March>) {
+fn trace_impl<const OWN_FOOTPRINT: bool>(
+    pt: &mut PacketTracer<'_>,
+    rays: &[Ray],
+    params: &MarchParams,
+    footprints: &[Footprint],
+    out: &mut Vec<March>,
+) {
+    // The parameters of ray `r`.
+    let params_of =
+        |r: usize| if OWN_FOOTPRINT { MarchParams { footprint: footprints[r], ..*params } } else { *params };
     let data = pt.data;
     let culling = !data.children.is_empty();
     out.clear();
@@ -836,7 +895,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
             pt.segments.push((0.0, 0.0, 0.0, 0.0));
             continue;
         };
-        let pad = params.pad(t_end);
+        let pad = params_of(r).pad(t_end);
         pt.segments.push((box_in, t_start, t_end, pad));
         if culling {
             let inv = lanes.as_ref().expect("set at the chunk's first ray").inv(r % LANES);
@@ -882,6 +941,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
     // Lanes at their first value whose origin may be inside a solid.
     let mut first = 0u8;
     let mut lane_rays = LaneRays::default();
+    let mut lane_footprints = [Footprint::ZERO; LANES];
     let mut next_in_queue = 0;
     let mut live = 0u8;
     let mut hits = std::mem::take(&mut pt.hits);
@@ -893,9 +953,12 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
             let (box_in, t_start, t_end, _) = pt.segments[r as usize];
             // Plain steps from the first value on; a negative first value
             // at the origin goes back to `Tracer::start`.
-            let (tr, s) = Tracer::start_plain(box_in, t_start, t_end, params);
+            let (tr, s) = Tracer::start_plain(box_in, t_start, t_end, &params_of(r as usize));
             tracers[l] = tr;
             st.set(l, &s);
+            if OWN_FOOTPRINT {
+                lane_footprints[l] = footprints[r as usize];
+            }
             plain |= 1 << l;
             if box_in <= params.t_min {
                 first |= 1 << l;
@@ -911,7 +974,11 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
         let p = lane_rays.at(&st.t);
         pt.evaluations += live.count_ones() as u64;
         let (best, _) = eval_packet(pt, &p);
-        let stepped = if plain & live != 0 { st.step(plain & live, &best, params) } else { 0 };
+        let stepped = if plain & live != 0 {
+            st.step(plain & live, &best, params, OWN_FOOTPRINT.then_some(&lane_footprints))
+        } else {
+            0
+        };
         // The rest, one lane at a time.
         let mut rest = live & !stepped;
         let firsts = std::mem::take(&mut first);
@@ -928,7 +995,7 @@ fn trace_impl(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out
                 tracers[l].set_plain(&st.get(l));
                 plain &= !(1 << l);
             }
-            match tracers[l].feed(best[l], params) {
+            match tracers[l].feed(best[l], &params_of(lane_ray[l] as usize)) {
                 Next::Eval(t) => {
                     st.t[l] = t;
                     if let Some(s) = tracers[l].plain() {
@@ -1015,13 +1082,20 @@ impl PlainLanes {
     /// Takes the plain steps ([`plain_step`]) of the lanes of `lanes` from
     /// the values `d`, without branches; returns the lanes that stepped.
     #[inline(always)]
-    fn step(&mut self, lanes: u8, d: &Lanes, params: &MarchParams) -> u8 {
+    /// With `footprints`, lane `l`'s ε is that of footprint
+    /// `footprints[l]`.
+    fn step(&mut self, lanes: u8, d: &Lanes, params: &MarchParams, footprints: Option<&[Footprint; LANES]>) -> u8 {
         let mut eps = [0.0; LANES];
-        match params.epsilon {
-            Epsilon::Absolute(e) => eps = [e; LANES],
-            Epsilon::PixelFootprint { .. } => {
+        match (params.epsilon, footprints) {
+            (Epsilon::Absolute(e), _) => eps = [e; LANES],
+            (Epsilon::PixelFootprint { .. }, None) => {
                 for (e, &t) in eps.iter_mut().zip(&self.t) {
                     *e = params.epsilon_at(t);
+                }
+            }
+            (Epsilon::PixelFootprint { .. }, Some(fp)) => {
+                for l in 0..LANES {
+                    eps[l] = MarchParams { footprint: fp[l], ..*params }.epsilon_at(self.t[l]);
                 }
             }
         }
@@ -1307,6 +1381,7 @@ fn eval_child(ev: &mut Evaluator, data: &PreparedField, c: usize, p: &[Lanes; 3]
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::march::march;
     use crate::test_rng::Rng;
     use spheretrace_core::{cuboid, plane, sphere, torus, union, Shape};
 
@@ -1373,6 +1448,57 @@ mod tests {
                 }
             }
             assert!(hits > 100, "{name}: {hits} hits");
+        }
+    }
+
+    /// Rays from anywhere in any direction, each with a footprint of its
+    /// own (mirror rays), march as `march` marches them one at a time with
+    /// that footprint, bit for bit, on both backends; and the primary
+    /// candidates survive the call.
+    #[test]
+    fn rays_anywhere_march_as_one_ray_marches() {
+        for name in ["default", "csg", "spheres", "figure1"] {
+            let scene = crate::scenes::builtin(name).expect("a built-in scene");
+            let data = PreparedField::new(&scene.shape, true);
+            let mut field = Field::prepared(&data);
+            let params = MarchParams {
+                max_steps: 200,
+                max_distance: 60.0,
+                epsilon: Epsilon::PixelFootprint { factor: 0.5, min: 1e-5 },
+                footprint: crate::camera::Footprint::ZERO,
+                t_min: 0.0,
+                inside: crate::march::InsideStart::MarchOut,
+                mode: MarchMode::Hart,
+            };
+            let mut rng = Rng(31);
+            let mut rays = Vec::new();
+            let mut footprints = Vec::new();
+            for i in 0..300 {
+                let origin = rng.v(4.0) + Vec3::new(0.0, 1.0, 0.0);
+                // Half of them aimed near the objects.
+                let aim = if i % 2 == 0 { rng.v(1.2) - origin } else { rng.v(1.0) };
+                let dir = aim.try_normalize().unwrap_or(Vec3::Y);
+                rays.push(Ray { origin, dir });
+                let fp = crate::camera::Footprint { base: rng.f(0.0, 0.02), slope: rng.f(0.0, 0.003) };
+                footprints.push(fp);
+            }
+            let mut backends = vec![Evaluator::with_backend(Backend::Portable).expect("always available")];
+            backends.extend(Evaluator::with_backend(Backend::Avx2));
+            for ev in backends {
+                let mut t = PacketTracer::with_evaluator(&data, ev);
+                t.tile.push(0);
+                let mut out = Vec::new();
+                assert!(t.trace_anywhere(&rays, &params, &footprints, &mut out), "{name}");
+                assert_eq!(t.tile, [0], "{name}: the primary candidates are kept");
+                let mut hits = 0;
+                for ((ray, fp), got) in rays.iter().zip(&footprints).zip(&out) {
+                    let want = march(&mut field, ray, &MarchParams { footprint: *fp, ..params });
+                    let key = |m: &March| (m.outcome, m.t.to_bits(), m.steps, m.started_inside, m.winner);
+                    assert_eq!(key(got), key(&want), "{name}: {ray:?}, {fp:?}");
+                    hits += got.is_hit() as usize;
+                }
+                assert!(hits > 30, "{name}: {hits} hits");
+            }
         }
     }
 

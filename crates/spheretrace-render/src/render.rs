@@ -596,6 +596,11 @@ struct PacketShadows {
     reflection_of: Vec<Option<usize>>,
     bounces: Vec<Bounce>,
     reflected: Vec<Vec3>,
+    /// Scratch: the mirror rays, their footprints, marches and normals.
+    bounce_rays: Vec<Ray>,
+    bounce_footprints: Vec<Footprint>,
+    bounce_marches: Vec<March>,
+    bounce_normals: Vec<Vec3>,
 }
 
 /// A primary hit's mirror ray ([`Shader::primary_reflection`]) and what it
@@ -646,11 +651,36 @@ impl PacketShadows {
             self.surfaces.push(s);
             self.ranges.push((start, self.vis.len()));
         }
-        // The mirror rays, one at a time; the lights and occlusion of what
-        // they meet go with the primary hits'.
+        // The mirror rays, eight at a time where the field allows (one at a
+        // time otherwise); the lights and occlusion of what they meet go
+        // with the primary hits'.
         let mut bounces = std::mem::take(&mut self.bounces);
-        for b in &mut bounces {
-            let (_, hit) = shader.intersect(&b.ray, b.footprint);
+        self.bounce_rays.clear();
+        self.bounce_footprints.clear();
+        for b in &bounces {
+            self.bounce_rays.push(b.ray);
+            self.bounce_footprints.push(b.footprint);
+        }
+        let params = shader.primary_params();
+        let packed = !bounces.is_empty()
+            && tracer.trace_anywhere(&self.bounce_rays, &params, &self.bounce_footprints, &mut self.bounce_marches);
+        if packed {
+            match shader.settings().normal {
+                NormalMethod::Central { delta } => {
+                    tracer.normals(&self.bounce_rays, &self.bounce_marches, delta, &mut self.bounce_normals)
+                }
+                NormalMethod::Tetrahedron { .. } => {
+                    self.bounce_normals.clear();
+                    self.bounce_normals.resize(bounces.len(), Vec3::NAN);
+                }
+            }
+        }
+        for (i, b) in bounces.iter_mut().enumerate() {
+            let hit = if packed {
+                shader.surface_given(&b.ray, &self.bounce_marches[i], false, self.bounce_normals[i])
+            } else {
+                shader.intersect(&b.ray, b.footprint).1
+            };
             let start = self.vis.len();
             if let Some(h) = &hit {
                 shader.occlusion_points(h, &mut self.points);
