@@ -47,6 +47,10 @@ impl Aov {
 /// A rendered frame, stored row-major with row 0 at the top. With several
 /// samples per pixel the colour is their average, and the AOVs come from
 /// the pixel-centre ray.
+///
+/// A rendered channel of 1 MiB or more has spare capacity (unused address
+/// space, about 34 MiB in all) so that the allocator maps it fresh; call
+/// `shrink_to_fit` on one kept for long among many.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct Frame {
     pub width: u32,
