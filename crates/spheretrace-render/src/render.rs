@@ -304,8 +304,13 @@ impl Job<'_> {
         let stats: Vec<RenderStats> = frame_bands(&mut frame, band_len)
             .map(|(band, mut out)| {
                 let mut stats = RenderStats::default();
+                let mut scratch = self.packets.then(|| PacketScratch::new(self));
                 for tile in band_tiles(band as u32, w, h) {
-                    stats.add(&self.render_tile(&tile, first_spp, &mut out));
+                    let st = match &mut scratch {
+                        Some(scratch) => self.render_tile_packets(&tile, first_spp, &mut out, scratch),
+                        None => self.render_tile(&tile, first_spp, &mut out),
+                    };
+                    stats.add(&st);
                     tick();
                 }
                 stats
@@ -345,9 +350,6 @@ impl Job<'_> {
     /// Renders every pixel of `tile` with an `spp × spp` grid; returns the
     /// samples row-major within the tile.
     fn render_tile(&self, tile: &Tile, spp: u32, out: &mut FrameBand<'_>) -> RenderStats {
-        if self.packets {
-            return self.render_tile_packets(tile, spp, out);
-        }
         let mut shader = self.shader();
         let mut stats = RenderStats { tiles: 1, ..RenderStats::default() };
         let w = self.opts.width;
@@ -373,10 +375,17 @@ impl Job<'_> {
     /// [`Job::render_tile`] with the packet marcher: [`PACKET_TILE`]²
     /// sub-tiles, each with its own candidate objects, traced a row of up
     /// to eight rays at a time for each sample position of the grid; the
-    /// samples are then shaded one by one.
-    fn render_tile_packets(&self, tile: &Tile, spp: u32, out: &mut FrameBand<'_>) -> RenderStats {
-        let mut shader = self.shader();
-        let mut tracer = PacketTracer::new(&self.prepared);
+    /// samples are then shaded one by one. The tiles of a band share
+    /// `scratch`.
+    fn render_tile_packets<'j>(
+        &'j self,
+        tile: &Tile,
+        spp: u32,
+        out: &mut FrameBand<'_>,
+        scratch: &mut PacketScratch<'j>,
+    ) -> RenderStats {
+        let PacketScratch { shader, tracer, shadows, rays, marches, normals, within } = scratch;
+        let (shader_start, tracer_start) = (shader.evaluations(), tracer.evaluations());
         let mut stats = RenderStats { tiles: 1, ..RenderStats::default() };
         let params = shader.primary_params();
         // The widest pad any primary ray uses: that at the farthest point
@@ -414,10 +423,6 @@ impl Job<'_> {
         if spp > 1 {
             stats.supersampled_pixels = (tw * th) as u64;
         }
-        let mut rays = Vec::with_capacity((PACKET_TILE * PACKET_TILE) as usize);
-        let mut marches = Vec::with_capacity(rays.capacity());
-        let mut normals = Vec::with_capacity(rays.capacity());
-        let mut shadows = PacketShadows::default();
         // The whole tile's candidates first: the sub-tiles choose among
         // them, and a geometry render of a tile that meets nothing is done.
         let (x1, y1) = (tile.x0 + tile.w, tile.y0 + tile.h);
@@ -429,13 +434,14 @@ impl Job<'_> {
             }
             return stats;
         }
-        let within = tracer.candidates().to_vec();
+        within.clear();
+        within.extend_from_slice(tracer.candidates());
         for sy in (0..tile.h).step_by(PACKET_TILE as usize) {
             for sx in (0..tile.w).step_by(PACKET_TILE as usize) {
                 let (x0, y0) = (tile.x0 + sx, tile.y0 + sy);
                 let (x1, y1) = ((x0 + PACKET_TILE).min(tile.x0 + tile.w), (y0 + PACKET_TILE).min(tile.y0 + tile.h));
                 let corners = ((x0 as f32, y0 as f32), (x1 as f32, y1 as f32));
-                tracer.tile_candidates_within(&self.camera, corners.0, corners.1, pad, Some(&within));
+                tracer.tile_candidates_within(&self.camera, corners.0, corners.1, pad, Some(within));
                 if self.geometry && tracer.tile_meets_nothing() {
                     // Every ray misses without a step, and an unshaded miss
                     // is `MISS`.
@@ -451,19 +457,19 @@ impl Job<'_> {
                     for j in y0..y1 {
                         rays.extend((x0..x1).map(|i| self.camera.ray(i as f32 + fx, j as f32 + fy)));
                     }
-                    tracer.trace(&rays, &params, &mut marches);
+                    tracer.trace(rays, &params, marches);
                     match shader.settings().normal {
-                        NormalMethod::Central { delta } => tracer.normals(&rays, &marches, delta, &mut normals),
+                        NormalMethod::Central { delta } => tracer.normals(rays, marches, delta, normals),
                         NormalMethod::Tetrahedron { .. } => {
                             normals.clear();
                             normals.resize(rays.len(), Vec3::NAN);
                         }
                     }
                     if shade {
-                        shadows.trace(&mut shader, &mut tracer, &rays, &marches, &normals);
+                        shadows.trace(shader, tracer, rays, marches, normals);
                     }
                     let row = (x1 - x0) as usize;
-                    for (k, (ray, m)) in rays.iter().zip(&marches).enumerate() {
+                    for (k, (ray, m)) in rays.iter().zip(marches.iter()).enumerate() {
                         let s = if shade {
                             shader.sample(ray, m, shadows.surfaces[k].as_ref(), true, Some(shadows.of(k)))
                         } else {
@@ -490,8 +496,8 @@ impl Job<'_> {
                 out.color[at(i, j)] = *s * scale;
             }
         }
-        shader.count(tracer.evaluations());
-        stats.evaluations = shader.evaluations();
+        shader.count(tracer.evaluations() - tracer_start);
+        stats.evaluations = shader.evaluations() - shader_start;
         stats
     }
 
@@ -746,6 +752,34 @@ impl PacketShadows {
         let (a, b) = self.ranges[k];
         let reflected = self.reflection_of[k].map(|i| self.reflected[i]);
         Traced { vis: &self.vis[a..b], direct: &self.direct[a..b], ao: self.ao[k], reflected }
+    }
+}
+
+/// What the packet engine's tiles of one band reuse: the shader and the
+/// marcher with their scratch, and the buffers of a packet's rays.
+struct PacketScratch<'j> {
+    shader: Shader<'j>,
+    tracer: PacketTracer<'j>,
+    shadows: PacketShadows,
+    rays: Vec<Ray>,
+    marches: Vec<March>,
+    normals: Vec<Vec3>,
+    /// The tile's candidates, for its sub-tiles.
+    within: Vec<u32>,
+}
+
+impl<'j> PacketScratch<'j> {
+    fn new(job: &'j Job<'_>) -> PacketScratch<'j> {
+        let n = (PACKET_TILE * PACKET_TILE) as usize;
+        PacketScratch {
+            shader: job.shader(),
+            tracer: PacketTracer::new(&job.prepared),
+            shadows: PacketShadows::default(),
+            rays: Vec::with_capacity(n),
+            marches: Vec::with_capacity(n),
+            normals: Vec::with_capacity(n),
+            within: Vec::new(),
+        }
     }
 }
 
