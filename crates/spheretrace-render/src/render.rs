@@ -572,9 +572,11 @@ impl Job<'_> {
 
 /// The surfaces of a packet's hits, the visibilities of their lights (the
 /// soft shadows traced in packets, [`PacketTracer::soft_shadows`], the
-/// others one at a time) and their ambient occlusion (the field at the
-/// sample points eight at a time, [`PacketTracer::eval_points`]), for
-/// [`Shader::sample`].
+/// others one at a time), their ambient occlusion (the field at the
+/// sample points eight at a time, [`PacketTracer::eval_points`]) and the
+/// colours their mirrors reflect (the mirror rays in packets,
+/// [`PacketTracer::trace_anywhere`], and what they meet lit with the rest),
+/// for [`Shader::sample`].
 #[derive(Default)]
 struct PacketShadows {
     surfaces: Vec<Option<Surface>>,

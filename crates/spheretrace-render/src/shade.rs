@@ -706,10 +706,6 @@ impl<'a> Shader<'a> {
         &mut self.field
     }
 
-    /// The colour leaving surface `s` toward the origin of `ray`.
-    ///
-    /// `traced`, when given, holds the visibilities and occlusion at `s`
-    /// traced elsewhere; otherwise they are traced here.
     /// The mirror ray of `ray` at surface `s` and its footprint, where the
     /// parent's footprint is `footprint`.
     pub(crate) fn reflection(&self, ray: &Ray, s: &Surface, footprint: Footprint) -> (Ray, Footprint) {
@@ -745,6 +741,11 @@ impl<'a> Shader<'a> {
         }
     }
 
+    /// The colour leaving surface `s` toward the origin of `ray`.
+    ///
+    /// `traced`, when given, holds the visibilities and occlusion at `s`
+    /// traced elsewhere (and the colour its mirror reflects, if that was
+    /// traced too); otherwise they are traced here.
     fn shade(
         &mut self,
         ray: &Ray,
