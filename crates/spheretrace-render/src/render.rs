@@ -585,11 +585,10 @@ struct PacketShadows {
     vis: Vec<f32>,
     /// The unshadowed term of each light of `vis`.
     direct: Vec<Vec3>,
-    /// Scratch: one surface's shadow rays; the soft ones of the packet and
-    /// where their visibilities go, light by light (`by_light`: per light,
-    /// its rays and slots, in pixel order), so that the rays marched side
-    /// by side go the same way and pass the same objects.
-    lights: Vec<(usize, ShadowRay, Option<f32>, Vec3)>,
+    /// Scratch: the soft shadow rays of the packet and where their
+    /// visibilities go, light by light (`by_light`: per light, its rays and
+    /// slots, in pixel order), so that the rays marched side by side go the
+    /// same way and pass the same objects.
     by_light: Vec<Vec<(ShadowRay, f32, usize)>>,
     soft: Vec<(ShadowRay, f32)>,
     slots: Vec<usize>,
@@ -732,11 +731,12 @@ impl PacketShadows {
     /// at once.
     fn lights_of(&mut self, shader: &mut Shader<'_>, ray: &Ray, s: &Surface, soft: bool) {
         let mode = shader.settings().shadows;
-        self.lights.clear();
-        shader.shadow_rays(ray, s, &mut self.lights);
-        for &(light, sray, k, direct) in &self.lights {
+        for (light, prepared) in shader.lights().iter().enumerate() {
+            let Some((direct, sray)) = shader.light_at(prepared, ray, s) else {
+                continue;
+            };
             self.direct.push(direct);
-            match k {
+            match prepared.k {
                 Some(k) if soft => {
                     if self.by_light.len() <= light {
                         self.by_light.resize_with(light + 1, Vec::new);
@@ -744,7 +744,7 @@ impl PacketShadows {
                     self.by_light[light].push((sray, k, self.vis.len()));
                     self.vis.push(f32::NAN);
                 }
-                _ => self.vis.push(visibility(shader.field(), &sray, mode, k)),
+                _ => self.vis.push(visibility(shader.field(), &sray, mode, prepared.k)),
             }
         }
     }

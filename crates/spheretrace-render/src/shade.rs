@@ -640,7 +640,7 @@ impl<'a> Shader<'a> {
     /// The unshadowed Blinn-Phong term of `light` at surface `s` seen
     /// along `ray`, and the shadow ray that decides how much of it arrives;
     /// `None` when the light adds nothing there.
-    fn light_at(&self, light: &PreparedLight, ray: &Ray, s: &Surface) -> Option<(Vec3, ShadowRay)> {
+    pub(crate) fn light_at(&self, light: &PreparedLight, ray: &Ray, s: &Surface) -> Option<(Vec3, ShadowRay)> {
         let bias = shadow_bias(s.t);
         let origin = s.position + bias * s.normal;
         let (to_light, t_max, radiance) = match light.kind {
@@ -668,15 +668,10 @@ impl<'a> Shader<'a> {
         Some((direct, sray))
     }
 
-    /// The shadow rays [`Shader::shade`] traces for the lights at surface
-    /// `s` (not those of its reflections), with each light's index,
-    /// soft-shadow factor and unshadowed term, in light order.
-    pub(crate) fn shadow_rays(&self, ray: &Ray, s: &Surface, out: &mut Vec<(usize, ShadowRay, Option<f32>, Vec3)>) {
-        for (i, light) in self.lights.iter().enumerate() {
-            if let Some((direct, sray)) = self.light_at(light, ray, s) {
-                out.push((i, sray, light.k, direct));
-            }
-        }
+    /// The prepared lights, in order: [`Shader::shade`] lights a surface
+    /// with those for which [`Shader::light_at`] gives a shadow ray.
+    pub(crate) fn lights(&self) -> &'a [PreparedLight] {
+        self.lights
     }
 
     /// The sample points of the ambient occlusion at surface `s`, in order
