@@ -46,14 +46,8 @@ impl Shape {
     /// The gradient by central differences with step `delta`, equation (15)
     /// of the paper (divided by `2·delta`, so it is a true derivative).
     pub fn gradient_central(&self, p: Vec3, delta: f32) -> Vec3 {
-        let dx = Vec3::new(delta, 0.0, 0.0);
-        let dy = Vec3::new(0.0, delta, 0.0);
-        let dz = Vec3::new(0.0, 0.0, delta);
-        Vec3::new(
-            self.distance(p + dx) - self.distance(p - dx),
-            self.distance(p + dy) - self.distance(p - dy),
-            self.distance(p + dz) - self.distance(p - dz),
-        ) / (2.0 * delta)
+        let d = central_points(p, delta).map(|q| self.distance(q));
+        Vec3::new(d[0] - d[1], d[2] - d[3], d[4] - d[5]) / (2.0 * delta)
     }
 
     /// The gradient by the tetrahedron method: four evaluations at the
@@ -79,6 +73,13 @@ impl Shape {
     pub fn normal(&self, p: Vec3, delta: f32) -> Vec3 {
         self.gradient_central(p, delta).normalize_or_zero()
     }
+}
+
+/// The points of [`Shape::gradient_central`]: `p ± delta` along x, y and z,
+/// in that order.
+pub(crate) fn central_points(p: Vec3, delta: f32) -> [Vec3; 6] {
+    let (dx, dy, dz) = (Vec3::new(delta, 0.0, 0.0), Vec3::new(0.0, delta, 0.0), Vec3::new(0.0, 0.0, delta));
+    [p + dx, p - dx, p + dy, p - dy, p + dz, p - dz]
 }
 
 #[inline]

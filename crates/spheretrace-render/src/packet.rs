@@ -1086,14 +1086,10 @@ impl PlainLanes {
     /// `footprints[l]`.
     fn step(&mut self, lanes: u8, d: &Lanes, params: &MarchParams, footprints: Option<&[Footprint; LANES]>) -> u8 {
         let mut eps = [0.0; LANES];
-        match (params.epsilon, footprints) {
-            (Epsilon::Absolute(e), _) => eps = [e; LANES],
-            (Epsilon::PixelFootprint { .. }, None) => {
-                for (e, &t) in eps.iter_mut().zip(&self.t) {
-                    *e = params.epsilon_at(t);
-                }
-            }
-            (Epsilon::PixelFootprint { .. }, Some(fp)) => {
+        match params.epsilon {
+            Epsilon::Absolute(e) => eps = [e; LANES],
+            Epsilon::PixelFootprint { .. } => {
+                let fp = footprints.copied().unwrap_or([params.footprint; LANES]);
                 for l in 0..LANES {
                     eps[l] = MarchParams { footprint: fp[l], ..*params }.epsilon_at(self.t[l]);
                 }

@@ -458,13 +458,7 @@ impl Job<'_> {
                         rays.extend((x0..x1).map(|i| self.camera.ray(i as f32 + fx, j as f32 + fy)));
                     }
                     tracer.trace(rays, &params, marches);
-                    match shader.settings().normal {
-                        NormalMethod::Central { delta } => tracer.normals(rays, marches, delta, normals),
-                        NormalMethod::Tetrahedron { .. } => {
-                            normals.clear();
-                            normals.resize(rays.len(), Vec3::NAN);
-                        }
-                    }
+                    packet_normals(shader, tracer, rays, marches, normals);
                     if shade {
                         shadows.trace(shader, tracer, rays, marches, normals);
                     }
@@ -603,18 +597,17 @@ struct PacketShadows {
     reflection_of: Vec<Option<usize>>,
     bounces: Vec<Bounce>,
     reflected: Vec<Vec3>,
-    /// Scratch: the mirror rays, their footprints, marches and normals.
+    /// The mirror rays and their footprints (those of `bounces`, in
+    /// order); scratch: their marches and normals.
     bounce_rays: Vec<Ray>,
     bounce_footprints: Vec<Footprint>,
     bounce_marches: Vec<March>,
     bounce_normals: Vec<Vec3>,
 }
 
-/// A primary hit's mirror ray ([`Shader::primary_reflection`]) and what it
-/// meets, with its range of `vis` as for the primary hits.
+/// What a primary hit's mirror ray ([`Shader::primary_reflection`]) meets,
+/// with its range of `vis` as for the primary hits.
 struct Bounce {
-    ray: Ray,
-    footprint: Footprint,
     hit: Option<Surface>,
     range: (usize, usize),
     ao: f32,
@@ -642,6 +635,8 @@ impl PacketShadows {
         self.points.clear();
         self.reflection_of.clear();
         self.bounces.clear();
+        self.bounce_rays.clear();
+        self.bounce_footprints.clear();
         for ((ray, m), &n) in rays.iter().zip(marches).zip(normals) {
             let s = shader.surface_given(ray, m, false, n);
             let start = self.vis.len();
@@ -651,7 +646,9 @@ impl PacketShadows {
             }
             self.reflection_of.push(s.as_ref().and_then(|s| shader.primary_reflection(ray, s)).map(
                 |(ray, footprint)| {
-                    self.bounces.push(Bounce { ray, footprint, hit: None, range: (0, 0), ao: 1.0 });
+                    self.bounce_rays.push(ray);
+                    self.bounce_footprints.push(footprint);
+                    self.bounces.push(Bounce { hit: None, range: (0, 0), ao: 1.0 });
                     self.bounces.len() - 1
                 },
             ));
@@ -662,36 +659,23 @@ impl PacketShadows {
         // time otherwise); the lights and occlusion of what they meet go
         // with the primary hits'.
         let mut bounces = std::mem::take(&mut self.bounces);
-        self.bounce_rays.clear();
-        self.bounce_footprints.clear();
-        for b in &bounces {
-            self.bounce_rays.push(b.ray);
-            self.bounce_footprints.push(b.footprint);
-        }
         let params = shader.primary_params();
         let packed = !bounces.is_empty()
             && tracer.trace_anywhere(&self.bounce_rays, &params, &self.bounce_footprints, &mut self.bounce_marches);
         if packed {
-            match shader.settings().normal {
-                NormalMethod::Central { delta } => {
-                    tracer.normals(&self.bounce_rays, &self.bounce_marches, delta, &mut self.bounce_normals)
-                }
-                NormalMethod::Tetrahedron { .. } => {
-                    self.bounce_normals.clear();
-                    self.bounce_normals.resize(bounces.len(), Vec3::NAN);
-                }
-            }
+            packet_normals(shader, tracer, &self.bounce_rays, &self.bounce_marches, &mut self.bounce_normals);
         }
         for (i, b) in bounces.iter_mut().enumerate() {
+            let ray = self.bounce_rays[i];
             let hit = if packed {
-                shader.surface_given(&b.ray, &self.bounce_marches[i], false, self.bounce_normals[i])
+                shader.surface_given(&ray, &self.bounce_marches[i], false, self.bounce_normals[i])
             } else {
-                shader.intersect(&b.ray, b.footprint).1
+                shader.intersect(&ray, self.bounce_footprints[i]).1
             };
             let start = self.vis.len();
             if let Some(h) = &hit {
                 shader.occlusion_points(h, &mut self.points);
-                self.lights_of(shader, &b.ray, h, soft);
+                self.lights_of(shader, &ray, h, soft);
             }
             (b.hit, b.range) = (hit, (start, self.vis.len()));
         }
@@ -718,10 +702,12 @@ impl PacketShadows {
             b.ao = b.hit.as_ref().map_or(1.0, |h| shader.occlusion_from(h, &mut values));
         }
         self.reflected.clear();
-        for b in &bounces {
+        for (i, b) in bounces.iter().enumerate() {
             let (a, e) = b.range;
             let traced = Traced { vis: &self.vis[a..e], direct: &self.direct[a..e], ao: b.ao, reflected: None };
-            self.reflected.push(shader.shade_reflection(&b.ray, b.footprint, b.hit.as_ref(), traced));
+            let (ray, footprint) = (&self.bounce_rays[i], self.bounce_footprints[i]);
+            let bounces = shader.settings().max_bounces - 1;
+            self.reflected.push(shader.reflected(ray, footprint, b.hit.as_ref(), bounces, Some(traced)));
         }
         self.bounces = bounces;
     }
@@ -781,6 +767,25 @@ impl<'j> PacketScratch<'j> {
             marches: Vec::with_capacity(n),
             normals: Vec::with_capacity(n),
             within: Vec::new(),
+        }
+    }
+}
+
+/// The normals at the hits of `marches` for [`Shader::surface_given`]:
+/// the packet marcher's central differences, or NaN (the shader finds them)
+/// for other methods.
+fn packet_normals(
+    shader: &Shader<'_>,
+    tracer: &mut PacketTracer<'_>,
+    rays: &[Ray],
+    marches: &[March],
+    out: &mut Vec<Vec3>,
+) {
+    match shader.settings().normal {
+        NormalMethod::Central { delta } => tracer.normals(rays, marches, delta, out),
+        NormalMethod::Tetrahedron { .. } => {
+            out.clear();
+            out.resize(rays.len(), Vec3::NAN);
         }
     }
 }

@@ -714,24 +714,27 @@ impl<'a> Shader<'a> {
     }
 
     /// Whether shading `s` as a primary hit ([`Shader::sample`]) traces a
-    /// reflection: the mirror ray of `ray` there and its footprint.
+    /// reflection: the mirror ray of `ray` there and its footprint, for
+    /// [`Shader::reflected`] with `max_bounces - 1` bounces.
     pub(crate) fn primary_reflection(&self, ray: &Ray, s: &Surface) -> Option<(Ray, Footprint)> {
         (s.material.reflectivity > 0.0 && self.settings.max_bounces > 0)
             .then(|| self.reflection(ray, s, self.footprint))
     }
 
-    /// The colour of a reflection of a primary hit: `hit`, the surface the
-    /// mirror ray `bounced` ([`Shader::primary_reflection`]) meets, shaded
-    /// with its secondary rays `traced` (or the background for a miss).
-    pub(crate) fn shade_reflection(
+    /// The colour a mirror reflects: `hit`, the surface the mirror ray
+    /// `bounced` ([`Shader::reflection`]) meets, shaded with `bounces` more
+    /// bounces and its secondary rays `traced` when they were traced
+    /// elsewhere; the background for a miss.
+    pub(crate) fn reflected(
         &mut self,
         bounced: &Ray,
         footprint: Footprint,
         hit: Option<&Surface>,
-        traced: Traced<'_>,
+        bounces: u32,
+        traced: Option<Traced<'_>>,
     ) -> Vec3 {
         match hit {
-            Some(h) => self.shade(bounced, h, footprint, self.settings.max_bounces - 1, Some(traced)),
+            Some(h) => self.shade(bounced, h, footprint, bounces, traced),
             None => background(&self.settings.background, bounced.dir),
         }
     }
@@ -782,10 +785,7 @@ impl<'a> Shader<'a> {
                 None => {
                     let (bounced, fp) = self.reflection(ray, s, footprint);
                     let (_, hit) = self.intersect(&bounced, fp);
-                    match hit {
-                        Some(h) => self.shade(&bounced, &h, fp, bounces - 1, None),
-                        None => background(&settings.background, bounced.dir),
-                    }
+                    self.reflected(&bounced, fp, hit.as_ref(), bounces - 1, None)
                 }
             };
             color = color * (1.0 - r) + reflected * r;

@@ -119,8 +119,8 @@ fn primitive(prim: &Primitive, p: &LanePoint) -> Lane {
 /// values in the lanes of one chunk: the same points and formulas, so the
 /// same bits as seven scalar evaluations.
 pub(crate) fn primitive_gradient(prim: &Primitive, p: Vec3, delta: f32) -> (f32, Vec3) {
-    let (dx, dy, dz) = (Vec3::new(delta, 0.0, 0.0), Vec3::new(0.0, delta, 0.0), Vec3::new(0.0, 0.0, delta));
-    let q = [p + dx, p - dx, p + dy, p - dy, p + dz, p - dz, p, p];
+    let c = crate::eval::central_points(p, delta);
+    let q = [c[0], c[1], c[2], c[3], c[4], c[5], p, p];
     let mut lanes = [[0.0; LANES]; 3];
     for (l, q) in q.iter().enumerate() {
         (lanes[0][l], lanes[1][l], lanes[2][l]) = (q.x, q.y, q.z);
