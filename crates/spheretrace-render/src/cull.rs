@@ -95,9 +95,9 @@ impl ChildLanes {
 
     /// The lanes (bit `l` for lane `l`) whose children can matter to
     /// `ray(t0..=t1)` with `pad`: those passing [`child_meets_segment`]
-    /// when `intervals`, else those whose boxes grown by `pad` meet the
-    /// segment (`march::segment_meets_box`). `inv` is the ray's reciprocal
-    /// direction.
+    /// with `near` when given, else those whose boxes grown by `pad` meet
+    /// the segment (`march::segment_meets_box`). `inv` is the ray's
+    /// reciprocal direction.
     #[inline(always)]
     // `!(a > b)` on purpose: NaN compares as the scalar test's does.
     #[allow(clippy::too_many_arguments, clippy::neg_cmp_op_on_partial_ord)]
@@ -109,7 +109,7 @@ impl ChildLanes {
         inv: &[f32; 3],
         t0: f32,
         t1: f32,
-        intervals: bool,
+        near: Option<f32>,
     ) -> u8 {
         // `segment_in_box`, lane by lane.
         let grow = pad.max(0.0);
@@ -118,7 +118,7 @@ impl ChildLanes {
         // of the direction are the same in every lane), so it vectorises.
         let flat = d.map(|x| x == 0.0);
         let mut meets = [0u32; WIDTH];
-        let (mut near, mut far) = ([0.0; WIDTH], [0.0; WIDTH]);
+        let (mut enter, mut exit) = ([0.0; WIDTH], [0.0; WIDTH]);
         for l in 0..WIDTH {
             let mut ok = true;
             let (mut n, mut f) = (f32::NEG_INFINITY, f32::INFINITY);
@@ -132,11 +132,14 @@ impl ChildLanes {
                 f = if flat[a] { f } else { f.min(x.max(y)) };
             }
             let yes = ok & (n <= f) & (n <= t1) & (f >= t0);
-            (near[l], far[l]) = (n, f);
+            (enter[l], exit[l]) = (n, f);
             meets[l] = (yes as u32) << l;
         }
         let meets = meets.iter().fold(0, |a, &b| a | b) as u8;
-        if !intervals || meets & !self.boxed == 0 {
+        let Some(near) = near else {
+            return meets;
+        };
+        if meets & !self.boxed == 0 {
             return meets;
         }
 
@@ -145,7 +148,7 @@ impl ChildLanes {
         let mut bound = [0u32; WIDTH];
         if meets & (self.sphere | self.cuboid) != 0 {
             for l in 0..WIDTH {
-                let (a, b) = (near[l].max(t0), far[l].min(t1));
+                let (a, b) = (enter[l].max(t0), exit[l].min(t1));
                 let mut q = [0.0; 3];
                 for k in 0..3 {
                     // `ray.at(a)`, `ray.at(b)`, their box and the point of
@@ -158,7 +161,7 @@ impl ChildLanes {
                 }
                 let (sphere, cuboid) = sphere_and_box(q, [self.size[0][l], self.size[1][l], self.size[2][l]]);
                 let dist = if (self.sphere >> l) & 1 != 0 { sphere } else { cuboid };
-                let close = dist * self.inv_lipschitz[l] < pad * (1.0 + 1e-4) + 1e-6;
+                let close = dist * self.inv_lipschitz[l] < near * (1.0 + 1e-4) + 1e-6;
                 bound[l] = (close as u32) << l;
             }
         }
@@ -168,7 +171,7 @@ impl ChildLanes {
         while rest != 0 {
             let l = rest.trailing_zeros() as usize;
             rest &= rest - 1;
-            if child_meets_segment(&children[self.ids[l] as usize], pad, ray, inv, t0, t1) {
+            if child_meets_segment(&children[self.ids[l] as usize], pad, near, ray, inv, t0, t1) {
                 keep |= 1 << l;
             }
         }
@@ -249,10 +252,13 @@ mod tests {
                 let inv = [1.0 / dir.x, 1.0 / dir.y, 1.0 / dir.z];
                 let (t0, t1) = (rng.f(0.0, 2.0), rng.f(2.0, 14.0));
                 let pad = if rng.next().is_multiple_of(3) { rng.f(-0.1, 0.0) } else { rng.f(0.0, 1.0) };
+                // The interval bound's distance, at most the box's pad (as
+                // in a march) or beyond it.
+                let near = if rng.next().is_multiple_of(5) { rng.f(0.0, 1.0) } else { pad * rng.f(0.1, 1.0) };
                 for intervals in [false, true] {
                     let mut got = Vec::new();
                     for g in &groups {
-                        let mut bits = g.meeting(&data.children, pad, &ray, &inv, t0, t1, intervals);
+                        let mut bits = g.meeting(&data.children, pad, &ray, &inv, t0, t1, intervals.then_some(near));
                         while bits != 0 {
                             got.push(g.ids[bits.trailing_zeros() as usize]);
                             bits &= bits - 1;
@@ -264,13 +270,13 @@ mod tests {
                         .filter(|&i| {
                             let c = &data.children[i as usize];
                             if intervals {
-                                child_meets_segment(c, pad, &ray, &inv, t0, t1)
+                                child_meets_segment(c, pad, near, &ray, &inv, t0, t1)
                             } else {
                                 segment_meets_box(c.min, c.max, pad, &ray, &inv, t0, t1)
                             }
                         })
                         .collect();
-                    assert_eq!(got, want, "ray {ray:?}, t {t0}..{t1}, pad {pad}, intervals {intervals}");
+                    assert_eq!(got, want, "ray {ray:?}, t {t0}..{t1}, pad {pad}, near {near}, intervals {intervals}");
                     kept[intervals as usize] += got.len();
                 }
             }

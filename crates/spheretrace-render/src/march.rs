@@ -51,7 +51,9 @@ use crate::cull::{self, ChildLanes};
 use crate::scene::{Epsilon, MarchMode, NormalMethod};
 
 /// A ray that runs out of steps within `GRAZING_FACTOR · ε` of a surface
-/// counts as a hit.
+/// counts as a hit. (Of the surfaces kept for its segment: a translated
+/// primitive that an interval bound keeps at least ε from the whole
+/// segment is left out of its march, see [`MarchParams::near`].)
 pub const GRAZING_FACTOR: f32 = 4.0;
 
 /// Relative tolerance of the refined hit distance: `REFINE_TOLERANCE ·
@@ -514,21 +516,27 @@ impl<'a> Field<'a> {
     /// is cheaper per step and just as safe.
     #[inline(always)]
     pub fn restrict_to_segment(&mut self, ray: &Ray, t0: f32, t1: f32, pad: f32) {
-        self.restrict(ray, t0, t1, pad, true);
+        self.restrict(ray, t0, t1, pad, None);
     }
 
     /// [`Field::restrict_to_segment`] that always keeps the list, however
     /// long: the march of primary and reflected rays, so that the packet
     /// marcher, which keeps its lists, sees the same values. It also drops
     /// the children whose interval bound over the part of the segment in
-    /// their box stays at or above `pad` (`child_meets_segment`), which
-    /// keeps both properties above.
-    pub fn restrict_to_segment_list(&mut self, ray: &Ray, t0: f32, t1: f32, pad: f32) {
-        self.restrict(ray, t0, t1, pad, false);
+    /// their box stays at or above `near` (`child_meets_segment`; a march
+    /// passes [`MarchParams::near`], the widest ε of the segment), which
+    /// keeps both properties above for the hit test at ε.
+    pub fn restrict_to_segment_list(&mut self, ray: &Ray, t0: f32, t1: f32, pad: f32, near: f32) {
+        self.restrict(ray, t0, t1, pad, Some(near));
     }
 
+    /// The restriction to the children near `ray(t0..=t1)`: their boxes
+    /// grown by `pad` and, with `near`, their interval bounds below it
+    /// (`None`: shadow rays, boxes only, with the fallback to the
+    /// hierarchy).
     #[inline(always)]
-    fn restrict(&mut self, ray: &Ray, t0: f32, t1: f32, pad: f32, fallback: bool) {
+    fn restrict(&mut self, ray: &Ray, t0: f32, t1: f32, pad: f32, near: Option<f32>) {
+        let fallback = near.is_none();
         if !self.culling {
             return;
         }
@@ -541,10 +549,9 @@ impl<'a> Field<'a> {
         // list restrictions add the interval bound.
         let keep = |i: u32| {
             let c = &data.children[i as usize];
-            if fallback {
-                meets(c.min, c.max)
-            } else {
-                child_meets_segment(c, pad, ray, &inv, t0, t1)
+            match near {
+                None => meets(c.min, c.max),
+                Some(near) => child_meets_segment(c, pad, near, ray, &inv, t0, t1),
             }
         };
         match &data.bvh {
@@ -563,7 +570,7 @@ impl<'a> Field<'a> {
             None => {
                 // Eight children at a time, in order.
                 for g in &data.groups {
-                    let mut bits = g.meeting(&data.children, pad, ray, &inv, t0, t1, !fallback);
+                    let mut bits = g.meeting(&data.children, pad, ray, &inv, t0, t1, near);
                     while bits != 0 {
                         self.active.push(g.ids[bits.trailing_zeros() as usize]);
                         bits &= bits - 1;
@@ -772,16 +779,25 @@ fn segment_in_box(min: Vec3A, max: Vec3A, pad: f32, ray: &Ray, inv: &[f32; 3], t
     (near <= far && near <= t1 && far >= t0).then(|| (near.max(t0), far.min(t1)))
 }
 
-/// Whether child `c` can come within `pad` of `ray(t0..=t1)`: its box
-/// grown by `pad` meets the segment, and over the box around the part of
-/// the segment inside it, the lower bound of `D_c/L_c` by interval
-/// arithmetic ([`Shape::interval`]'s rule, for a translated primitive; see
-/// [`ChildBound`]) is below `pad`. A child for which this
-/// fails stays at least `pad` from every point of the segment, so leaving
-/// it out changes neither where the union is below `pad` nor the safety
-/// of a step (see [`Field::restrict_to_segment`]).
+/// Whether child `c` can matter to `ray(t0..=t1)`: its box grown by `pad`
+/// meets the segment, and over the box around the part of the segment
+/// inside it, the lower bound of `D_c/L_c` by interval arithmetic
+/// ([`Shape::interval`]'s rule, for a translated primitive; see
+/// [`ChildBound`]) is below `near`. A child that fails the box test stays
+/// at least `pad` from every point of the segment; one that fails the
+/// bound stays at least `near` from it. Leaving either out changes
+/// neither where the union is below that distance nor the safety of a
+/// step (see [`Field::restrict_to_segment`]).
+///
+/// A march passes `near = ε(t_end)` ([`MarchParams::near`]), the widest ε
+/// of its segment: a child kept at least that far from every point of the
+/// segment can be neither hit (`D/L < ε`) nor found by the
+/// closest-approach search, so the ray need not step around it. The box
+/// test keeps the wider `pad` ([`MarchParams::pad`]), within which a ray
+/// that runs out of steps counts as a hit ([`GRAZING_FACTOR`]).
 #[inline(always)]
-pub(crate) fn child_meets_segment(c: &Child, pad: f32, ray: &Ray, inv: &[f32; 3], t0: f32, t1: f32) -> bool {
+#[allow(clippy::too_many_arguments)]
+pub(crate) fn child_meets_segment(c: &Child, pad: f32, near: f32, ray: &Ray, inv: &[f32; 3], t0: f32, t1: f32) -> bool {
     let Some((a, b)) = segment_in_box(c.min, c.max, pad, ray, inv, t0, t1) else {
         return false;
     };
@@ -792,14 +808,14 @@ pub(crate) fn child_meets_segment(c: &Child, pad: f32, ray: &Ray, inv: &[f32; 3]
     // primitive at the point of the segment's box nearest its centre.
     let (p, q) = (ray.at(a), ray.at(b));
     let (min, max) = (p.min(q), p.max(q));
-    let near = Vec3::ZERO.clamp(min + *o, max + *o).abs();
+    let closest = Vec3::ZERO.clamp(min + *o, max + *o).abs();
     let lo = match prim {
-        Primitive::Sphere(s) => s.distance(near),
-        Primitive::Cuboid(b) => b.distance(near),
-        _ => prim.distance(near),
+        Primitive::Sphere(s) => s.distance(closest),
+        Primitive::Cuboid(b) => b.distance(closest),
+        _ => prim.distance(closest),
     };
     // Slack for the rounding of the bound.
-    lo * c.inv_lipschitz < pad * (1.0 + 1e-4) + 1e-6
+    lo * c.inv_lipschitz < near * (1.0 + 1e-4) + 1e-6
 }
 
 /// What to do when the ray starts inside a solid.
@@ -856,7 +872,17 @@ impl MarchParams {
     /// ε on it, that of a grazing ray's final test (`GRAZING_FACTOR·ε`).
     #[inline]
     pub fn pad(&self, t_end: f32) -> f32 {
-        GRAZING_FACTOR * self.epsilon_at(t_end).min(1e6)
+        GRAZING_FACTOR * self.near(t_end)
+    }
+
+    /// The widest ε on a ray's segment ending at `t_end` (ε grows with
+    /// `t`): an object that an interval bound keeps at least this far from
+    /// the whole segment can be neither hit nor found by the
+    /// closest-approach search, and is left out of the march
+    /// ([`Field::restrict_to_segment_list`]).
+    #[inline]
+    pub fn near(&self, t_end: f32) -> f32 {
+        self.epsilon_at(t_end).min(1e6)
     }
 }
 
@@ -907,7 +933,7 @@ pub fn march(field: &mut Field<'_>, ray: &Ray, params: &MarchParams) -> March {
         return March::MISS;
     };
     // Only the objects within the widest ε of the ray matter to it.
-    field.restrict_to_segment_list(ray, t_start, t_end, params.pad(t_end));
+    field.restrict_to_segment_list(ray, t_start, t_end, params.pad(t_end), params.near(t_end));
     if field.restricted_to_nothing() {
         field.unrestrict();
         return March::MISS;
@@ -1599,6 +1625,32 @@ mod tests {
         let ray = Ray { origin: Vec3::new(0.0, 3.0, 5.0), dir: Vec3::NEG_Z };
         let m = march(&mut f, &ray, &params(1e-4));
         assert_eq!((m.outcome, m.steps, f.evaluations()), (Outcome::Miss, 0, 0));
+    }
+
+    /// A ray that passes a translated sphere farther than ε (but within the
+    /// grazing pad of 4ε) can neither hit it nor find it by the
+    /// closest-approach search: its interval bound leaves the sphere out,
+    /// and the ray misses without an evaluation. Nearer than ε it hits.
+    #[test]
+    fn grazing_miss_past_a_sphere_costs_nothing() {
+        let s = sphere(1.0).translate(0.0, 0.0, -1.0) | sphere(0.5).translate(6.0, 0.0, 0.0);
+        let eps = 1e-3;
+        for (gap, hit) in [(1.5 * eps, false), (3.0 * eps, false), (0.5 * eps, true), (-0.1, true)] {
+            let mut f = Field::new(&s);
+            let ray = Ray { origin: Vec3::new(1.0 + gap, 0.0, 5.0), dir: Vec3::NEG_Z };
+            let m = march(&mut f, &ray, &params(eps));
+            assert_eq!(m.is_hit(), hit, "gap {gap}: {m:?}");
+            if !hit {
+                assert_eq!((m.outcome, m.steps, f.evaluations()), (Outcome::Miss, 0, 0), "gap {gap}");
+            }
+        }
+        // Within the pad the box test alone keeps a child without a
+        // primitive bound (here a torus): such a ray is marched.
+        let t = spheretrace_core::torus(1.0, 0.2).translate(0.0, 0.0, -1.0) | sphere(0.5).translate(6.0, 0.0, 0.0);
+        let mut f = Field::new(&t);
+        let ray = Ray { origin: Vec3::new(0.0, 0.2 + 3.0 * eps, 5.0), dir: Vec3::NEG_Z };
+        let m = march(&mut f, &ray, &params(eps));
+        assert!(!m.is_hit() && f.evaluations() > 0, "{m:?}");
     }
 
     #[test]

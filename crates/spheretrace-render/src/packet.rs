@@ -13,8 +13,10 @@
 //! sub-tile's rays eight at a time:
 //!
 //! 1. Each ray is clipped to the shape's box and, from the tile's
-//!    candidates, marks the children it can come near (grown box and
-//!    interval bound, eight children at a time by `cull::ChildLanes`, which
+//!    candidates, marks the children it can come near (box grown by the
+//!    grazing pad, and interval bound below ε: a translated primitive
+//!    the ray passes farther than ε from costs it nothing; eight children
+//!    at a time by `cull::ChildLanes`, which
 //!    decides as `march::child_meets_segment` does): exactly the set
 //!    [`Field::restrict_to_segment_list`](crate::march::Field::restrict_to_segment_list)
 //!    would give the ray alone. Rays that meet none are misses.
@@ -895,14 +897,14 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
             pt.segments.push((0.0, 0.0, 0.0, 0.0));
             continue;
         };
-        let pad = params_of(r).pad(t_end);
+        let (pad, near) = (params_of(r).pad(t_end), params_of(r).near(t_end));
         pt.segments.push((box_in, t_start, t_end, pad));
         if culling {
             let inv = lanes.as_ref().expect("set at the chunk's first ray").inv(r % LANES);
             let m = &mut pt.masks[r * words..(r + 1) * words];
             // Tile candidate k is lane k % 8 of group k / 8.
             for (g, group) in pt.tile_groups.iter().enumerate() {
-                let bits = group.meeting(&data.children, pad, ray, &inv, t_start, t_end, true);
+                let bits = group.meeting(&data.children, pad, ray, &inv, t_start, t_end, Some(near));
                 m[g / 8] |= (bits as u64) << (g % 8 * 8);
             }
             // A ray whose segment meets no object misses without an

@@ -7,7 +7,8 @@ use spheretrace_core::glam::Vec3;
 use spheretrace_core::Shape;
 use spheretrace_render::march::REFINE_TOLERANCE;
 use spheretrace_render::{
-    builtin, builtin_names, render, render_geometry, Engine, Frame, MarchMode, RenderOptions, Scene, ShadowMode,
+    builtin, builtin_names, render, render_geometry, Engine, Frame, MarchMode, Projection, RenderOptions, Scene,
+    ShadowMode,
 };
 
 /// Renders `scene` with the program engine, then the packet engine (which
@@ -41,8 +42,13 @@ fn go_with(scene: &Scene, engine: Engine, march: MarchMode) -> Frame {
 /// accepting a ray that passes within ε of a surface without crossing it)
 /// have no defined depth: any two sample sequences stop at different
 /// points of the closest approach. There the pixel must stay a hit, within
-/// a few pixel footprints. Returns the number of such pixels that differ.
-fn assert_same_image(label: &str, shape: &Shape, reference: &Frame, other: &Frame) -> usize {
+/// a few pixel footprints. So must a ray that meets a surface almost
+/// tangentially: two points of it within the tolerance of the surface
+/// may lie `2·tol / |n·d|` apart along it. Returns the number of such
+/// pixels that differ.
+fn assert_same_image(label: &str, scene: &Scene, reference: &Frame, other: &Frame) -> usize {
+    let shape = &scene.shape;
+    let cam = &scene.camera;
     let mut near_misses = 0;
     for (i, (&a, &b)) in reference.depth.iter().zip(&other.depth).enumerate() {
         let (x, y) = (i as u32 % reference.width, i as u32 / reference.width);
@@ -53,7 +59,16 @@ fn assert_same_image(label: &str, shape: &Shape, reference: &Frame, other: &Fram
         let tol = 4.0 * REFINE_TOLERANCE * a.abs().max(1.0);
         let on_surface = |p: Vec3| shape.distance(p).abs() <= tol;
         if on_surface(reference.position[i]) && on_surface(other.position[i]) {
-            assert!((a - b).abs() <= tol, "{label}: depth {a} vs {b} at pixel ({x}, {y})");
+            let dir = match cam.projection {
+                Projection::Perspective { .. } => (reference.position[i] - cam.eye).normalize(),
+                Projection::Orthographic { .. } => (cam.target - cam.eye).normalize(),
+            };
+            let slope = reference.normal[i].dot(dir).abs();
+            let grazing = (a - b).abs() * slope <= 2.0 * tol && (a - b).abs() <= 0.1 * a;
+            assert!((a - b).abs() <= tol || grazing, "{label}: depth {a} vs {b} at pixel ({x}, {y}), |n·d| {slope}");
+            if a != b && (a - b).abs() > tol {
+                near_misses += 1;
+            }
         } else if a != b {
             // A pixel at depth t is about t/50 wide in these 96-pixel views.
             assert!((a - b).abs() <= 0.1 * a, "{label}: near-miss depth {a} vs {b} at pixel ({x}, {y})");
@@ -70,7 +85,7 @@ fn compiled_engines_match_the_reference_on_builtin_scenes() {
         let reference = go(&scene, Engine::Reference);
         for engine in [Engine::Program, Engine::Packet] {
             let other = go(&scene, engine);
-            let n = assert_same_image(&format!("{name}: {}", engine.name()), &scene.shape, &reference, &other);
+            let n = assert_same_image(&format!("{name}: {}", engine.name()), &scene, &reference, &other);
             assert_eq!(n, 0, "{name}: the {} engine follows the same steps", engine.name());
             let steps = |f: &Frame| f.steps.iter().map(|&s| s as u64).sum::<u64>();
             assert_eq!(steps(&reference), steps(&other), "{name}: {} steps", engine.name());
@@ -133,7 +148,7 @@ fn relaxed_marching_matches_hart_on_builtin_scenes() {
         for engine in Engine::ALL {
             let hart = go_with(&scene, engine, MarchMode::Hart);
             let relaxed = go_with(&scene, engine, MarchMode::Relaxed);
-            let near = assert_same_image(&format!("{name}: relaxed, {}", engine.name()), &scene.shape, &hart, &relaxed);
+            let near = assert_same_image(&format!("{name}: relaxed, {}", engine.name()), &scene, &hart, &relaxed);
             let total = |f: &Frame| f.steps.iter().map(|&s| s as u64).sum::<u64>();
             let (h, r) = (total(&hart), total(&relaxed));
             // Only the default scene, with its grazing views of the ground,
@@ -328,7 +343,7 @@ fn pruning_changes_no_image() {
             scene.settings.pruning = false;
             let (whole, sw) = render(&scene, &opts, &|_, _| {}).unwrap();
             let label = format!("{name}, {}: pruned vs whole tree", engine.name());
-            assert_same_image(&label, &scene.shape, &whole, &pruned);
+            assert_same_image(&label, &scene, &whole, &pruned);
             // Colours where the depths agree (near misses at silhouettes
             // have no one hit point, so no one colour).
             let mut worst = 0.0f32;

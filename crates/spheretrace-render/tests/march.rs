@@ -165,13 +165,17 @@ fn steps_are_counted_and_box_misses_are_free() {
     assert!(!m.is_hit() && m.steps <= 2, "{m:?}");
 
     // Nor for one whose box it meets but whose surface it passes farther
-    // than its pad (4ε) from: the interval bound drops it. Closer than the
-    // pad, it is marched as before.
-    let before = f.evaluations();
-    let m = march(&mut f, &Ray { origin: Vec3::new(0.8, 0.8, 5.0), dir: Vec3::NEG_Z }, &params(1e-4));
-    assert_eq!((m.outcome, m.steps, f.evaluations() - before), (Outcome::Miss, 0, 0));
-    let m = march(&mut f, &Ray { origin: near, dir: Vec3::NEG_Z }, &params(2e-4));
-    assert!(!m.is_hit() && m.steps > 10, "{m:?}");
+    // than ε from (the widest ε of its segment), even within the pad (4ε)
+    // of the box test: the interval bound drops it, for such a ray can
+    // neither hit it nor find it by the closest-approach search. Closer
+    // than ε, it is marched, and hits.
+    for (origin, eps) in [(Vec3::new(0.8, 0.8, 5.0), 1e-4), (near, 1e-4), (near, 2e-4)] {
+        let before = f.evaluations();
+        let m = march(&mut f, &Ray { origin, dir: Vec3::NEG_Z }, &params(eps));
+        assert_eq!((m.outcome, m.steps, f.evaluations() - before), (Outcome::Miss, 0, 0), "{origin}, ε {eps}");
+    }
+    let m = march(&mut f, &Ray { origin: near, dir: Vec3::NEG_Z }, &params(6e-4));
+    assert!(m.is_hit() && m.steps > 10, "{m:?}");
 }
 
 #[test]
