@@ -6,9 +6,12 @@
 //! lanes whose children pass [`child_meets_segment`] (or, for shadow rays,
 //! the box test alone) with the same operations in the same order, so the
 //! decisions are those of the scalar test bit for bit; the lane loops are
-//! written for LLVM to vectorise. Children whose bound has no lane form
-//! here (round boxes and the other translated primitives) fall back to the
-//! scalar test, and only when their box already passes.
+//! written for LLVM to vectorise. [`ChildLanes::rays_meeting`] is the
+//! same test turned around, one child against up to eight rays
+//! ([`RayLanes`]), which the packet marcher uses for a tile's rays.
+//! Children whose bound has no lane form here (round boxes and the other
+//! translated primitives) fall back to the scalar test, and only when
+//! their box already passes.
 
 use glam::Vec3;
 use spheretrace_core::primitives::Primitive;
@@ -179,6 +182,146 @@ impl ChildLanes {
     }
 }
 
+/// Up to [`WIDTH`] rays in lanes, for [`ChildLanes::rays_meeting`]: their
+/// origins and directions, reciprocal directions (`1/d`, as the scalar
+/// tests take them) and, all ones, the components of the direction that
+/// are zero.
+#[derive(Clone, Copy, Debug)]
+pub(crate) struct RayLanes {
+    pub o: [Lanes; 3],
+    pub d: [Lanes; 3],
+    pub inv: [Lanes; 3],
+    pub flat: [[u32; WIDTH]; 3],
+}
+
+impl RayLanes {
+    /// The rays `ray(0..n)`; a short chunk repeats its last ray.
+    #[inline(always)]
+    pub(crate) fn new<'r>(n: usize, ray: impl Fn(usize) -> &'r Ray) -> RayLanes {
+        let mut s =
+            RayLanes { o: [[0.0; WIDTH]; 3], d: [[0.0; WIDTH]; 3], inv: [[0.0; WIDTH]; 3], flat: [[0; WIDTH]; 3] };
+        for l in 0..WIDTH {
+            let ray = ray(l.min(n - 1));
+            for a in 0..3 {
+                s.o[a][l] = ray.origin[a];
+                s.d[a][l] = ray.dir[a];
+                s.inv[a][l] = 1.0 / ray.dir[a];
+                s.flat[a][l] = ((ray.dir[a] == 0.0) as u32).wrapping_neg();
+            }
+        }
+        s
+    }
+
+    /// The reciprocal direction of the ray in lane `l`.
+    pub(crate) fn inv(&self, l: usize) -> [f32; 3] {
+        [self.inv[0][l], self.inv[1][l], self.inv[2][l]]
+    }
+}
+
+/// A ray segment in each lane of a [`RayLanes`], with the distances of
+/// the culling test: `pad` for the grown box, `near` for the interval
+/// bound (see [`child_meets_segment`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct SegmentLanes {
+    pub t0: Lanes,
+    pub t1: Lanes,
+    pub pad: Lanes,
+    pub near: Lanes,
+}
+
+impl ChildLanes {
+    /// [`ChildLanes::meeting`] turned around: for the child in lane `k`,
+    /// the lanes of `rays` among `live` (bit `l` for ray `l`) whose segments it can
+    /// matter to, with the interval bound, deciding for each ray as
+    /// `meeting` (and so [`child_meets_segment`]) decides, bit for bit.
+    /// Eight rays against one child cost about what one ray against eight
+    /// children does, so a tile with fewer candidates than a group holds
+    /// pays for those only. `ray(l)` is the ray in lane `l`, for the
+    /// scalar fallback of round boxes and other translated primitives.
+    #[inline(always)]
+    #[allow(clippy::neg_cmp_op_on_partial_ord, clippy::needless_range_loop)]
+    pub(crate) fn rays_meeting<'r>(
+        &self,
+        k: usize,
+        children: &[Child],
+        rays: &RayLanes,
+        seg: &SegmentLanes,
+        live: u8,
+        ray: impl Fn(usize) -> &'r Ray,
+    ) -> u8 {
+        let (o, d, inv, flat) = (&rays.o, &rays.d, &rays.inv, &rays.flat);
+        let (min, max) =
+            ([self.min[0][k], self.min[1][k], self.min[2][k]], [self.max[0][k], self.max[1][k], self.max[2][k]]);
+        // `segment_in_box`, ray by ray, as `meeting` computes it.
+        let mut meets = [0u32; WIDTH];
+        let (mut enter, mut exit) = ([0.0; WIDTH], [0.0; WIDTH]);
+        for l in 0..WIDTH {
+            let grow = seg.pad[l].max(0.0);
+            let mut ok = true;
+            let (mut n, mut f) = (f32::NEG_INFINITY, f32::INFINITY);
+            for a in 0..3 {
+                let (lo, hi) = (min[a] - grow, max[a] + grow);
+                ok &= !(lo > hi);
+                let x = (lo - o[a][l]) * inv[a][l];
+                let y = (hi - o[a][l]) * inv[a][l];
+                let fl = flat[a][l] != 0;
+                ok &= !(fl & ((o[a][l] < lo) | (o[a][l] > hi)));
+                n = if fl { n } else { n.max(x.min(y)) };
+                f = if fl { f } else { f.min(x.max(y)) };
+            }
+            let yes = ok & (n <= f) & (n <= seg.t1[l]) & (f >= seg.t0[l]);
+            (enter[l], exit[l]) = (n, f);
+            meets[l] = (yes as u32) << l;
+        }
+        let meets = meets.iter().fold(0, |a, &b| a | b) as u8 & live;
+        let bit = 1u8 << k;
+        if meets == 0 || self.boxed & bit != 0 {
+            return meets;
+        }
+        if self.other & bit != 0 {
+            let mut keep = 0;
+            let mut rest = meets;
+            while rest != 0 {
+                let l = rest.trailing_zeros() as usize;
+                rest &= rest - 1;
+                let c = &children[self.ids[k] as usize];
+                if child_meets_segment(c, seg.pad[l], seg.near[l], ray(l), &rays.inv(l), seg.t0[l], seg.t1[l]) {
+                    keep |= 1 << l;
+                }
+            }
+            return keep;
+        }
+        // The interval bound of a translated sphere or box, ray by ray.
+        let (offset, size) = (
+            [self.offset[0][k], self.offset[1][k], self.offset[2][k]],
+            [self.size[0][k], self.size[1][k], self.size[2][k]],
+        );
+        let is_sphere = self.sphere & bit != 0;
+        let mut close = [0u32; WIDTH];
+        for l in 0..WIDTH {
+            let (a, b) = (enter[l].max(seg.t0[l]), exit[l].min(seg.t1[l]));
+            let mut q = [0.0; 3];
+            for c in 0..3 {
+                let (p0, p1) = (o[c][l] + d[c][l] * a, o[c][l] + d[c][l] * b);
+                let (mn, mx) = (if p0 < p1 { p0 } else { p1 }, if p0 > p1 { p0 } else { p1 });
+                let (mn, mx) = (mn + offset[c], mx + offset[c]);
+                let z = if 0.0 > mn { 0.0 } else { mn };
+                q[c] = (if z < mx { z } else { mx }).abs();
+            }
+            let (sphere, cuboid) = sphere_and_box(q, size);
+            let dist = if is_sphere { sphere } else { cuboid };
+            let yes = dist * self.inv_lipschitz[k] < seg.near[l] * (1.0 + 1e-4) + 1e-6;
+            close[l] = (yes as u32) << l;
+        }
+        meets & close.iter().fold(0, |a, &b| a | b) as u8
+    }
+
+    /// The lanes holding a child.
+    pub(crate) fn used(&self) -> u8 {
+        self.boxed | self.sphere | self.cuboid | self.other
+    }
+}
+
 /// The distances at `p` of a sphere of radius `size[0]` and of a box of
 /// half extents `size`, both centred at the origin: `Sphere::distance` and
 /// `Cuboid::distance` with glam's arithmetic, written for the lane loops
@@ -284,5 +427,58 @@ mod tests {
         // Both tests kept children, and the interval bounds dropped some
         // that the boxes kept.
         assert!(kept[1] > 1000 && kept[0] > kept[1], "{kept:?}");
+    }
+
+    /// Eight rays against one child (`rays_meeting`) decide as the scalar
+    /// test does, ray by ray, on chunks of up to eight rays with their own
+    /// segments and distances, some with zero direction components.
+    #[test]
+    fn ray_lanes_decide_as_the_scalar_test() {
+        let mut rng = Rng(11);
+        let mut kept = 0usize;
+        for round in 0..40 {
+            let data = children(&mut rng, 5 + round % 19);
+            let all: Vec<u32> = (0..data.children.len() as u32).collect();
+            let mut groups = Vec::new();
+            group(&data.children, &all, &mut groups);
+            for _ in 0..30 {
+                let n = 1 + (rng.next() % WIDTH as u64) as usize;
+                let flat_axis = (rng.next() % 4) as usize;
+                let rays: Vec<Ray> = (0..n)
+                    .map(|_| {
+                        let mut dir = rng.v(1.0).normalize_or(Vec3::Z);
+                        if flat_axis < 3 {
+                            dir[flat_axis] = 0.0;
+                        }
+                        Ray { origin: rng.v(6.0), dir: dir.normalize_or(Vec3::NEG_Z) }
+                    })
+                    .collect();
+                let lanes = RayLanes::new(n, |l| &rays[l]);
+                let mut seg = SegmentLanes::default();
+                for l in 0..n {
+                    let (t0, t1) = (rng.f(0.0, 2.0), rng.f(2.0, 14.0));
+                    let pad = if rng.next().is_multiple_of(3) { rng.f(-0.1, 0.0) } else { rng.f(0.0, 1.0) };
+                    let near = if rng.next().is_multiple_of(5) { rng.f(0.0, 1.0) } else { pad * rng.f(0.1, 1.0) };
+                    (seg.t0[l], seg.t1[l], seg.pad[l], seg.near[l]) = (t0, t1, pad, near);
+                }
+                for g in &groups {
+                    for k in 0..WIDTH {
+                        if g.used() & (1 << k) == 0 {
+                            continue;
+                        }
+                        let live = (1u16 << n).wrapping_sub(1) as u8;
+                        let got = g.rays_meeting(k, &data.children, &lanes, &seg, live, |l| &rays[l]);
+                        for (l, ray) in rays.iter().enumerate() {
+                            let inv = [1.0 / ray.dir.x, 1.0 / ray.dir.y, 1.0 / ray.dir.z];
+                            let c = &data.children[g.ids[k] as usize];
+                            let want = child_meets_segment(c, seg.pad[l], seg.near[l], ray, &inv, seg.t0[l], seg.t1[l]);
+                            assert_eq!(got & (1 << l) != 0, want, "child {}, ray {ray:?}, lane {l}", g.ids[k]);
+                            kept += want as usize;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(kept > 500, "{kept}");
     }
 }

@@ -15,9 +15,9 @@
 //! 1. Each ray is clipped to the shape's box and, from the tile's
 //!    candidates, marks the children it can come near (box grown by the
 //!    grazing pad, and interval bound below ε: a translated primitive
-//!    the ray passes farther than ε from costs it nothing; eight children
-//!    at a time by `cull::ChildLanes`, which
-//!    decides as `march::child_meets_segment` does): exactly the set
+//!    the ray passes farther than ε from costs it nothing; each candidate
+//!    against eight rays at a time by `cull::ChildLanes::rays_meeting`,
+//!    which decides as `march::child_meets_segment` does): exactly the set
 //!    [`Field::restrict_to_segment_list`](crate::march::Field::restrict_to_segment_list)
 //!    would give the ray alone. Rays that meet none are misses.
 //! 2. Eight lanes march eight rays; a lane whose ray is done takes the next
@@ -57,7 +57,7 @@ use spheretrace_core::primitives::Primitive;
 use spheretrace_core::program::{sphere_lanes, Backend, Evaluator, LANES};
 
 use crate::camera::{Footprint, Ray, RayGenerator};
-use crate::cull::{self, ChildLanes};
+use crate::cull::{self, ChildLanes, RayLanes, SegmentLanes};
 use crate::march::Field;
 use crate::march::{plain_step, ChildBound, March, MarchParams, Next, Plain, PreparedField, Tracer};
 use crate::scene::{Epsilon, MarchMode};
@@ -694,7 +694,7 @@ fn shadow_starts(data: &PreparedField, rays: &[(ShadowRay, f32)], improved: bool
     if bounds.is_empty() || rays.is_empty() {
         return out;
     }
-    let lanes = SlabRays::new(rays.len(), |l| &rays[l].0.ray);
+    let lanes = RayLanes::new(rays.len(), |l| &rays[l].0.ray);
     let (mut t_max, mut k) = ([0.0; LANES], [0.0; LANES]);
     for l in 0..LANES {
         let (sray, kl) = &rays[l.min(rays.len() - 1)];
@@ -739,7 +739,7 @@ fn shadow_starts(data: &PreparedField, rays: &[(ShadowRay, f32)], improved: bool
 /// [`MarchParams::segment`] of the first `n` rays of `lanes`, with
 /// `Aabb::ray_interval`'s operations, so the same segments bit for bit.
 #[inline(always)]
-fn segments_lanes(bounds: &Aabb, params: &MarchParams, lanes: &SlabRays, n: usize) -> [Option<(f32, f32, f32)>; LANES] {
+fn segments_lanes(bounds: &Aabb, params: &MarchParams, lanes: &RayLanes, n: usize) -> [Option<(f32, f32, f32)>; LANES] {
     let mut out = [None; LANES];
     if bounds.is_empty() || params.max_steps == 0 {
         return out;
@@ -754,32 +754,9 @@ fn segments_lanes(bounds: &Aabb, params: &MarchParams, lanes: &SlabRays, n: usiz
     out
 }
 
-/// Up to eight rays in lanes for slab tests: their origins, reciprocal
-/// directions (`1/d` per component, as `Aabb::ray_interval` and the
-/// culling tests take them) and, all ones, the components of the
-/// direction that are zero.
-struct SlabRays {
-    o: [Lanes; 3],
-    inv: [Lanes; 3],
-    flat: [[u32; LANES]; 3],
-}
-
-impl SlabRays {
-    /// The rays `ray(0..n)`; a short chunk repeats its last ray.
-    #[inline(always)]
-    fn new<'r>(n: usize, ray: impl Fn(usize) -> &'r Ray) -> SlabRays {
-        let mut s = SlabRays { o: [[0.0; LANES]; 3], inv: [[0.0; LANES]; 3], flat: [[0; LANES]; 3] };
-        for l in 0..LANES {
-            let ray = ray(l.min(n - 1));
-            for a in 0..3 {
-                s.o[a][l] = ray.origin[a];
-                s.inv[a][l] = 1.0 / ray.dir[a];
-                s.flat[a][l] = ((ray.dir[a] == 0.0) as u32).wrapping_neg();
-            }
-        }
-        s
-    }
-
+/// Slab tests of the rays in a [`RayLanes`] (the shadow set-up's and the
+/// primary segments').
+impl RayLanes {
     /// `shadow_interval` with `pad` in every lane: `bounds` padded as
     /// `Aabb::pad` pads it, its `ray_interval`, clamped to `[0, t_max]`;
     /// all ones where that is not empty. (A function rather than a
@@ -794,11 +771,6 @@ impl SlabRays {
             ok[l] &= ((n[l] <= f[l]) & (t0[l] <= t1[l])) as u32;
         }
         (t0, t1, ok)
-    }
-
-    /// The reciprocal direction of the ray in lane `l`.
-    fn inv(&self, l: usize) -> [f32; 3] {
-        [self.inv[0][l], self.inv[1][l], self.inv[2][l]]
     }
 
     /// The slabs of the box `[min - grow, max + grow]` (`[min, max]`
@@ -886,37 +858,56 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
     let mut needed = std::mem::take(&mut pt.needed);
     needed.clear();
     needed.resize(words, 0);
-    let (mut lanes, mut segments) = (None, [None; LANES]);
-    for (r, ray) in rays.iter().enumerate() {
-        if r % LANES == 0 {
-            let chunk = &rays[r..(r + LANES).min(rays.len())];
-            let l = lanes.insert(SlabRays::new(chunk.len(), |l| &chunk[l]));
-            segments = segments_lanes(&data.bounds, params, l, chunk.len());
-        }
-        let Some((box_in, t_start, t_end)) = segments[r % LANES] else {
-            pt.segments.push((0.0, 0.0, 0.0, 0.0));
-            continue;
-        };
-        let (pad, near) = (params_of(r).pad(t_end), params_of(r).near(t_end));
-        pt.segments.push((box_in, t_start, t_end, pad));
-        if culling {
-            let inv = lanes.as_ref().expect("set at the chunk's first ray").inv(r % LANES);
-            let m = &mut pt.masks[r * words..(r + 1) * words];
-            // Tile candidate k is lane k % 8 of group k / 8.
-            for (g, group) in pt.tile_groups.iter().enumerate() {
-                let bits = group.meeting(&data.children, pad, ray, &inv, t_start, t_end, Some(near));
-                m[g / 8] |= (bits as u64) << (g % 8 * 8);
-            }
-            // A ray whose segment meets no object misses without an
-            // evaluation, as in `march`.
-            if m.iter().all(|&w| w == 0) {
+    for (c0, chunk) in rays.chunks(LANES).enumerate() {
+        let r0 = c0 * LANES;
+        let lanes = RayLanes::new(chunk.len(), |l| &chunk[l]);
+        let mut seg = SegmentLanes::default();
+        let mut live = 0u8;
+        for (l, s) in segments_lanes(&data.bounds, params, &lanes, chunk.len()).iter().enumerate().take(chunk.len()) {
+            let Some((box_in, t_start, t_end)) = *s else {
+                pt.segments.push((0.0, 0.0, 0.0, 0.0));
                 continue;
-            }
-            for (n, &w) in needed.iter_mut().zip(m.iter()) {
-                *n |= w;
+            };
+            let p = params_of(r0 + l);
+            (seg.t0[l], seg.t1[l], seg.pad[l], seg.near[l]) = (t_start, t_end, p.pad(t_end), p.near(t_end));
+            pt.segments.push((box_in, t_start, t_end, seg.pad[l]));
+            live |= 1 << l;
+        }
+        if culling {
+            // Tile candidate k is lane k % 8 of group k / 8; each against
+            // the chunk's rays at once.
+            for (g, group) in pt.tile_groups.iter().enumerate() {
+                let mut used = group.used();
+                while used != 0 {
+                    let k = used.trailing_zeros() as usize;
+                    used &= used - 1;
+                    let mut bits = group.rays_meeting(k, &data.children, &lanes, &seg, live, |l| &chunk[l]);
+                    let (word, bit) = ((g * 8 + k) / 64, (g * 8 + k) % 64);
+                    while bits != 0 {
+                        let l = bits.trailing_zeros() as usize;
+                        bits &= bits - 1;
+                        pt.masks[(r0 + l) * words + word] |= 1 << bit;
+                    }
+                }
             }
         }
-        pt.queue.push(r as u32);
+        let mut rest = live;
+        while rest != 0 {
+            let r = r0 + rest.trailing_zeros() as usize;
+            rest &= rest - 1;
+            if culling {
+                let m = &pt.masks[r * words..(r + 1) * words];
+                // A ray whose segment meets no object misses without an
+                // evaluation, as in `march`.
+                if m.iter().all(|&w| w == 0) {
+                    continue;
+                }
+                for (n, &w) in needed.iter_mut().zip(m.iter()) {
+                    *n |= w;
+                }
+            }
+            pt.queue.push(r as u32);
+        }
     }
     // Candidate k of the packet is tile candidate `slot[k]`.
     pt.packet.clear();
@@ -1540,7 +1531,7 @@ mod tests {
                     })
                     .collect();
                 for chunk in rays.chunks(LANES) {
-                    let got = segments_lanes(bounds, &params, &SlabRays::new(chunk.len(), |l| &chunk[l]), chunk.len());
+                    let got = segments_lanes(bounds, &params, &RayLanes::new(chunk.len(), |l| &chunk[l]), chunk.len());
                     for (l, ray) in chunk.iter().enumerate() {
                         let bits = |s: Option<(f32, f32, f32)>| s.map(|(a, b, c)| [a, b, c].map(f32::to_bits));
                         assert_eq!(bits(got[l]), bits(params.segment(bounds, ray)), "box {b}, {ray:?}, {params:?}");
