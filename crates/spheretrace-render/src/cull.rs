@@ -231,9 +231,10 @@ pub(crate) struct SegmentLanes {
 
 impl ChildLanes {
     /// [`ChildLanes::meeting`] turned around: for the child in lane `k`,
-    /// the lanes of `rays` among `live` (bit `l` for ray `l`) whose segments it can
-    /// matter to, with the interval bound, deciding for each ray as
-    /// `meeting` (and so [`child_meets_segment`]) decides, bit for bit.
+    /// the lanes of `rays` among `live` (bit `l` for ray `l`) whose
+    /// segments it can matter to, with the interval bound, deciding for
+    /// each ray as `meeting` (and so [`child_meets_segment`]) decides, bit
+    /// for bit.
     /// Eight rays against one child cost about what one ray against eight
     /// children does, so a tile with fewer candidates than a group holds
     /// pays for those only. `ray(l)` is the ray in lane `l`, for the
