@@ -1058,7 +1058,25 @@ pub(crate) fn plain_step(s: &Plain, d: f32, eps: f32, max_steps: u32, relaxed: b
     (yes, Plain { t: next, prev: (t, d), pp: b, steps: s.steps + 1, t_end: s.t_end, omega, step, check: true })
 }
 
+/// Whether a tracer in [`Plain`] state `s` fed the value `d` at `s.t`
+/// begins the refinement of a hit there ([`Tracer::outside`]: no rejected
+/// relaxed step, and `d < ε`, `eps` being `ε(s.t)`): its next requests are
+/// then those of [`Refiner::start`] from `(s.prev, (s.t, d))`, and its
+/// result a hit with `s.steps` steps. A SIMD driver can run that
+/// refinement itself.
+#[inline(always)]
+pub(crate) fn plain_refines(s: &Plain, d: f32, eps: f32) -> bool {
+    let reject = s.check && s.omega > 1.0 && s.step > 0.0 && (d < 0.0 || d + s.prev.1 < s.step);
+    !reject && d < eps
+}
+
 impl Tracer {
+    /// Whether the march started inside a solid.
+    #[inline]
+    pub(crate) fn started_inside(&self) -> bool {
+        self.started_inside
+    }
+
     /// The state to take plain steps from, when the value fed next will be
     /// taken outside solids ([`Plain`]).
     #[inline]
@@ -1398,20 +1416,20 @@ impl Closest {
 
 /// What the refinement wants next.
 #[derive(Clone, Copy, Debug)]
-enum Step {
+pub(crate) enum Step {
     Eval(f32),
     Done(f32),
 }
 
 /// The refinement of a hit as a state machine; see [`refine`].
 #[derive(Clone, Copy, Debug)]
-enum Refiner {
+pub(crate) enum Refiner {
     Secant { tp: f32, fp: f32, ta: f32, fa: f32, stretch: f32, tol: f32, iter: u32, tn: f32, s: f32, slope: f32 },
     Bracket { ta: f32, fa: f32, tb: f32, fb: f32, tol: f32, iter: u32, tm: f32, last_side: i8 },
 }
 
 impl Refiner {
-    fn start(prev: (f32, f32), cur: (f32, f32)) -> (Refiner, Step) {
+    pub(crate) fn start(prev: (f32, f32), cur: (f32, f32)) -> (Refiner, Step) {
         let (tp, fp) = prev;
         let (ta, fa) = cur;
         let tol = REFINE_TOLERANCE * ta.abs().max(1.0);
@@ -1466,7 +1484,7 @@ impl Refiner {
         Step::Eval(*tm)
     }
 
-    fn feed(&mut self, f: f32) -> Step {
+    pub(crate) fn feed(&mut self, f: f32) -> Step {
         match self {
             Refiner::Secant { tp, fp, ta, fa, stretch, tol, tn, s, slope, .. } => {
                 if f < 0.0 {

@@ -35,10 +35,12 @@
 //!    plain steps outside solids, nearly all of them, Hart or relaxed, are
 //!    taken here in SIMD from a structure-of-arrays copy of the tracers'
 //!    state (`march::Plain`, with the tracer's own rule
-//!    `march::plain_step`), from each ray's first value on; a lane is
-//!    handed back to its tracer for the rest (a start inside a solid, a
-//!    rejected relaxed step, refinement, closest-approach searches, the
-//!    step limit, the segment's end).
+//!    `march::plain_step`), from each ray's first value on. A hit that a
+//!    plain step finds is refined here too, by the tracer's own refiner
+//!    (`march::Refiner`, started as `march::plain_refines` says the tracer
+//!    would start it). A lane is handed back to its tracer for the rest (a
+//!    start inside a solid, a rejected relaxed step, closest-approach
+//!    searches, the step limit, the segment's end).
 //! 5. Normals at hits on translated spheres and boxes, and on planes, are
 //!    computed eight at a time (`PacketTracer::normals`) with the
 //!    arithmetic of the single-ray code; the other normals and the
@@ -59,7 +61,10 @@ use spheretrace_core::program::{sphere_lanes, Backend, Evaluator, LANES};
 use crate::camera::{Footprint, Ray, RayGenerator};
 use crate::cull::{self, ChildLanes, RayLanes, SegmentLanes};
 use crate::march::Field;
-use crate::march::{plain_step, ChildBound, March, MarchParams, Next, Plain, PreparedField, Tracer};
+use crate::march::{
+    plain_refines, plain_step, ChildBound, March, MarchParams, Next, Outcome, Plain, PreparedField, Refiner, Step,
+    Tracer,
+};
 use crate::scene::{Epsilon, MarchMode};
 use crate::shade::{plane_keeps_lit, soft_shadow_start, ShadowRay, SoftShadow, SoftShadowLanes};
 
@@ -937,8 +942,27 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
     let mut lane_footprints = [Footprint::ZERO; LANES];
     let mut next_in_queue = 0;
     let mut live = 0u8;
+    // Lanes refining a hit found by a plain step, with their refiners
+    // (the tracer's own refinement, driven here).
+    let mut refining = 0u8;
+    let mut refiners = [Refiner::start((0.0, 0.0), (0.0, 0.0)).0; LANES];
     let mut hits = std::mem::take(&mut pt.hits);
     hits.clear();
+    // A lane's ray is done with march `m`.
+    macro_rules! finish {
+        ($l:expr, $m:expr) => {{
+            let (l, m): (usize, March) = ($l, $m);
+            let r = lane_ray[l];
+            out[r as usize] = m;
+            if m.is_hit() && culling {
+                hits.push(r);
+            }
+            live &= !(1 << l);
+            refining &= !(1 << l);
+            lane_ray[l] = NONE;
+            free_lane(pt, l);
+        }};
+    }
     loop {
         // Refill the free lanes.
         let fresh = refill(&pt.queue, &mut next_in_queue, &mut live, &mut lane_ray, |l, r| {
@@ -978,6 +1002,31 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
         while rest != 0 {
             let l = rest.trailing_zeros() as usize;
             rest &= rest - 1;
+            let bit = 1u8 << l;
+            // The refinement of a hit that a plain step found, without the
+            // tracer's state machine: the steps its `feed` would take.
+            if refining & bit != 0 {
+                match refiners[l].feed(best[l]) {
+                    Step::Eval(t) => st.t[l] = t,
+                    Step::Done(t) => finish!(l, hit_march(t, st.steps[l], &tracers[l])),
+                }
+                continue;
+            }
+            if plain & bit != 0 && !(firsts & bit != 0 && best[l] < 0.0) {
+                let s = st.get(l);
+                if plain_refines(&s, best[l], params_of(lane_ray[l] as usize).epsilon_at(s.t)) {
+                    plain &= !bit;
+                    let (refiner, step) = Refiner::start(s.prev, (s.t, best[l]));
+                    match step {
+                        Step::Eval(t) => {
+                            (refiners[l], st.t[l]) = (refiner, t);
+                            refining |= bit;
+                        }
+                        Step::Done(t) => finish!(l, hit_march(t, s.steps, &tracers[l])),
+                    }
+                    continue;
+                }
+            }
             if firsts & (1 << l) != 0 && best[l] < 0.0 {
                 // Inside a solid at the origin: `Tracer::start`'s march.
                 let (box_in, t_start, t_end, _) = pt.segments[lane_ray[l] as usize];
@@ -996,16 +1045,7 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
                         plain |= 1 << l;
                     }
                 }
-                Next::Done(m) => {
-                    let r = lane_ray[l];
-                    out[r as usize] = m;
-                    if m.is_hit() && culling {
-                        hits.push(r);
-                    }
-                    live &= !(1 << l);
-                    lane_ray[l] = NONE;
-                    free_lane(pt, l);
-                }
+                Next::Done(m) => finish!(l, m),
             }
         }
     }
@@ -1031,6 +1071,13 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
         }
     }
     pt.hits = hits;
+}
+
+/// The march of a hit refined to `t` after `steps` steps, as the lane's
+/// tracer would end it.
+#[inline(always)]
+fn hit_march(t: f32, steps: u32, tracer: &Tracer) -> March {
+    March { outcome: Outcome::Hit, t, steps, started_inside: tracer.started_inside(), winner: NONE }
 }
 
 /// The [`Plain`] states of the eight lanes, structure of arrays; `t` is
