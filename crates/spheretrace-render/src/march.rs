@@ -1645,6 +1645,73 @@ mod tests {
         assert_eq!((m.outcome, m.steps, f.evaluations()), (Outcome::Miss, 0, 0));
     }
 
+    /// `plain_refines` is the tracer's own decision to refine, and the
+    /// refinement a driver then runs from `Refiner::start` asks for the
+    /// tracer's points and ends in its result, on random plain states of
+    /// Hart and relaxed marching (rejected relaxed steps, values at and
+    /// around ε, negative values, the first value).
+    #[test]
+    fn plain_refines_is_the_tracers_decision() {
+        use crate::test_rng::Rng;
+        let mut rng = Rng(9);
+        let mut refined = 0;
+        for i in 0..20_000 {
+            let eps = 1e-3;
+            let mode = if i % 2 == 0 { MarchMode::Hart } else { MarchMode::Relaxed };
+            let p = MarchParams { mode, ..params(eps) };
+            let (mut tracer, mut s) = Tracer::start_plain(0.0, 0.5, 20.0, &p);
+            s.t = rng.f(1.0, 10.0);
+            if i % 5 != 0 {
+                let d_prev = rng.f(0.0, 0.05);
+                s.prev = (s.t - rng.f(0.0, 0.05), d_prev);
+                s.step = if mode == MarchMode::Relaxed { rng.f(0.0, 0.08) } else { d_prev };
+                s.omega = if mode == MarchMode::Relaxed { [1.0, 1.35, RELAXATION][i % 3] } else { 1.0 };
+                s.check = i % 7 != 0;
+                s.steps = 1 + (i % 40) as u32;
+            }
+            let d = match i % 4 {
+                0 => eps * rng.f(0.0, 1.0),
+                1 if i % 3 == 0 => eps,
+                1 => eps * rng.f(0.9, 1.1),
+                2 => rng.f(-0.01, 0.002),
+                _ => rng.f(0.0, 0.05),
+            };
+            tracer.set_plain(&s);
+            let next = tracer.feed(d, &p);
+            let refines = plain_refines(&s, d, p.epsilon_at(s.t));
+            assert_eq!(
+                refines,
+                matches!(tracer.phase, Phase::Refine(_)) || matches!(next, Next::Done(m) if m.is_hit()),
+                "{s:?}, d {d}"
+            );
+            if !refines {
+                continue;
+            }
+            refined += 1;
+            // The driver's refinement, step by step against the tracer's,
+            // on a field that falls linearly to a surface just beyond.
+            let surface = s.t + d.max(0.0) + rng.f(0.0, 2e-3);
+            let f = |t: f32| surface - t;
+            let (mut r, mut step) = Refiner::start(s.prev, (s.t, d));
+            let mut next = next;
+            loop {
+                match (step, next) {
+                    (Step::Eval(a), Next::Eval(b)) => {
+                        assert_eq!(a.to_bits(), b.to_bits());
+                        step = r.feed(f(a));
+                        next = tracer.feed(f(b), &p);
+                    }
+                    (Step::Done(t), Next::Done(m)) => {
+                        assert!(m.is_hit() && m.t.to_bits() == t.to_bits() && m.steps == s.steps, "{m:?} vs {t}");
+                        break;
+                    }
+                    (a, b) => panic!("driver {a:?}, tracer {b:?}"),
+                }
+            }
+        }
+        assert!(refined > 3000, "{refined}");
+    }
+
     /// A ray that passes a translated sphere farther than ε (but within the
     /// grazing pad of 4ε) can neither hit it nor find it by the
     /// closest-approach search: its interval bound leaves the sphere out,
