@@ -462,8 +462,9 @@ impl Job<'_> {
                     if shade {
                         shadows.trace(shader, tracer, rays, marches, normals);
                     }
-                    let row = (x1 - x0) as usize;
-                    for (k, (ray, m)) in rays.iter().zip(marches.iter()).enumerate() {
+                    // Ray k is pixel (i, j), row by row (no division per ray).
+                    let pixels = (y0..y1).flat_map(|j| (x0..x1).map(move |i| (i, j)));
+                    for (k, ((ray, m), (i, j))) in rays.iter().zip(marches.iter()).zip(pixels).enumerate() {
                         let s = if shade {
                             shader.sample(ray, m, shadows.surfaces[k].as_ref(), true, Some(shadows.of(k)))
                         } else {
@@ -472,7 +473,6 @@ impl Job<'_> {
                         };
                         stats.primary_rays += 1;
                         stats.primary_steps += s.steps as u64;
-                        let (j, i) = (y0 + (k / row) as u32, x0 + (k % row) as u32);
                         if shade {
                             sums[(j - tile.y0) as usize * tw + (i - tile.x0) as usize] += s.color;
                         }
