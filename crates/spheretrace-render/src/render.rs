@@ -465,6 +465,15 @@ impl Job<'_> {
                     // Ray k is pixel (i, j), row by row (no division per ray).
                     let pixels = (y0..y1).flat_map(|j| (x0..x1).map(move |i| (i, j)));
                     for (k, ((ray, m), (i, j))) in rays.iter().zip(marches.iter()).zip(pixels).enumerate() {
+                        if self.geometry && !m.is_hit() {
+                            // What `put` would write of an unshaded miss.
+                            stats.primary_rays += 1;
+                            stats.primary_steps += m.steps as u64;
+                            if aov {
+                                out.put_miss(at(i, j), m.steps);
+                            }
+                            continue;
+                        }
                         let s = if shade {
                             shader.sample(ray, m, shadows.surfaces[k].as_ref(), true, Some(shadows.of(k)))
                         } else {
@@ -826,6 +835,16 @@ impl FrameBand<'_> {
         debug_assert!(MISS.normal == Vec3::ZERO && MISS.steps == 0);
         self.depth[range.clone()].fill(MISS.depth);
         self.position[range].fill(MISS.position);
+    }
+
+    /// An unshaded miss after `steps` steps at pixel `k`: what
+    /// [`FrameBand::put`] would write, leaving alone the normal, whose
+    /// zero from the allocator is already right.
+    fn put_miss(&mut self, k: usize, steps: u32) {
+        debug_assert!(MISS.normal == Vec3::ZERO);
+        self.depth[k] = MISS.depth;
+        self.steps[k] = steps;
+        self.position[k] = MISS.position;
     }
 
     fn put(&mut self, k: usize, s: &PixelSample, shaded: bool) {
