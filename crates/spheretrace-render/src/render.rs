@@ -465,12 +465,20 @@ impl Job<'_> {
                     // Ray k is pixel (i, j), row by row (no division per ray).
                     let pixels = (y0..y1).flat_map(|j| (x0..x1).map(move |i| (i, j)));
                     for (k, ((ray, m), (i, j))) in rays.iter().zip(marches.iter()).zip(pixels).enumerate() {
-                        if self.geometry && !m.is_hit() {
-                            // What `put` would write of an unshaded miss.
+                        if self.geometry && (!m.is_hit() || !normals[k].is_nan()) {
+                            // What `put` would write of the geometry sample
+                            // (`surface_given`, then `sample`), without
+                            // building them.
                             stats.primary_rays += 1;
                             stats.primary_steps += m.steps as u64;
-                            if aov {
+                            if !aov {
+                                continue;
+                            }
+                            if !m.is_hit() {
                                 out.put_miss(at(i, j), m.steps);
+                            } else {
+                                let (position, normal) = shader.geometry_given(ray, m, normals[k]);
+                                out.put_geometry(at(i, j), m.t, normal, m.steps, position);
                             }
                             continue;
                         }
@@ -845,6 +853,14 @@ impl FrameBand<'_> {
         self.depth[k] = MISS.depth;
         self.steps[k] = steps;
         self.position[k] = MISS.position;
+    }
+
+    /// An unshaded hit at pixel `k`: what [`FrameBand::put`] would write.
+    fn put_geometry(&mut self, k: usize, depth: f32, normal: Vec3, steps: u32, position: Vec3) {
+        self.depth[k] = depth;
+        self.normal[k] = normal;
+        self.steps[k] = steps;
+        self.position[k] = position;
     }
 
     fn put(&mut self, k: usize, s: &PixelSample, shaded: bool) {

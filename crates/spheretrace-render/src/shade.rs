@@ -550,6 +550,15 @@ impl<'a> Shader<'a> {
         if !m.is_hit() {
             return None;
         }
+        if geometry && !normal.is_nan() {
+            let (position, normal) = self.geometry_given(ray, m, normal);
+            return Some(Surface {
+                t: m.t,
+                position,
+                normal,
+                material: Material { color: Vec3::ZERO, ..Material::DEFAULT },
+            });
+        }
         let position = ray.at(m.t);
         let (mut normal, material) = if normal.is_nan() {
             self.field.surface(position, self.settings.normal, !geometry, m.winner)
@@ -561,6 +570,17 @@ impl<'a> Shader<'a> {
         }
         let material = if geometry { Material { color: Vec3::ZERO, ..material } } else { material };
         Some(Surface { t: m.t, position, normal, material })
+    }
+
+    /// The position and normal of hit `m` of a geometry render (no
+    /// material), its normal `normal` computed by the packet marcher (not
+    /// NaN): those of [`Shader::surface_given`].
+    #[inline]
+    pub(crate) fn geometry_given(&mut self, ray: &Ray, m: &March, normal: Vec3) -> (Vec3, Vec3) {
+        debug_assert!(m.is_hit() && !normal.is_nan());
+        let position = ray.at(m.t);
+        let (normal, _) = self.field.surface_given(position, normal, false, m.winner);
+        (position, if normal == Vec3::ZERO { -ray.dir } else { normal })
     }
 
     /// The pixel sample of `ray` from its march `m` and surface `s`
