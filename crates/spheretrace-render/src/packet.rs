@@ -948,15 +948,21 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
     let mut refiners = [Refiner::start((0.0, 0.0), (0.0, 0.0)).0; LANES];
     let mut hits = std::mem::take(&mut pt.hits);
     hits.clear();
-    // A lane's ray is done with march `m`.
+    // A lane's ray is done with march `m`; `w` is the deciding child at
+    // the point just evaluated, which is the hit's when the hit is that
+    // point (the culled union there, as the pass below computes it).
     macro_rules! finish {
-        ($l:expr, $m:expr) => {{
-            let (l, m): (usize, March) = ($l, $m);
+        ($l:expr, $m:expr, $w:expr) => {{
+            let (l, mut m, w): (usize, March, u32) = ($l, $m, $w);
             let r = lane_ray[l];
-            out[r as usize] = m;
             if m.is_hit() && culling {
-                hits.push(r);
+                if m.t.to_bits() == st.t[l].to_bits() {
+                    m.winner = w;
+                } else {
+                    hits.push(r);
+                }
             }
+            out[r as usize] = m;
             live &= !(1 << l);
             refining &= !(1 << l);
             lane_ray[l] = NONE;
@@ -990,7 +996,7 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
         }
         let p = lane_rays.at(&st.t);
         pt.evaluations += live.count_ones() as u64;
-        let (best, _) = eval_packet(pt, &p);
+        let (best, winners) = eval_packet(pt, &p);
         let stepped = if plain & live != 0 {
             st.step(plain & live, &best, params, OWN_FOOTPRINT.then_some(&lane_footprints))
         } else {
@@ -1008,7 +1014,7 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
             if refining & bit != 0 {
                 match refiners[l].feed(best[l]) {
                     Step::Eval(t) => st.t[l] = t,
-                    Step::Done(t) => finish!(l, hit_march(t, st.steps[l], &tracers[l])),
+                    Step::Done(t) => finish!(l, hit_march(t, st.steps[l], &tracers[l]), winners[l]),
                 }
                 continue;
             }
@@ -1022,7 +1028,7 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
                             (refiners[l], st.t[l]) = (refiner, t);
                             refining |= bit;
                         }
-                        Step::Done(t) => finish!(l, hit_march(t, s.steps, &tracers[l])),
+                        Step::Done(t) => finish!(l, hit_march(t, s.steps, &tracers[l]), winners[l]),
                     }
                     continue;
                 }
@@ -1045,13 +1051,14 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
                         plain |= 1 << l;
                     }
                 }
-                Next::Done(m) => finish!(l, m),
+                Next::Done(m) => finish!(l, m, winners[l]),
             }
         }
     }
 
-    // The deciding child at each hit, for its normal and material: the
-    // culled union once more at the hit point, eight hits at a time.
+    // The deciding child at the other hits, for their normals and
+    // materials: the culled union once more at the hit point, eight hits
+    // at a time.
     for chunk in hits.chunks(LANES) {
         let mut p = [[0.0; LANES]; 3];
         let mut lanes = [NONE; LANES];
