@@ -282,10 +282,10 @@ impl ChildLanes {
         if self.other & bit != 0 {
             let mut keep = 0;
             let mut rest = meets;
+            let c = &children[self.ids[k] as usize];
             while rest != 0 {
                 let l = rest.trailing_zeros() as usize;
                 rest &= rest - 1;
-                let c = &children[self.ids[k] as usize];
                 if child_meets_segment(c, seg.pad[l], seg.near[l], ray(l), &rays.inv(l), seg.t0[l], seg.t1[l]) {
                     keep |= 1 << l;
                 }
@@ -372,6 +372,14 @@ mod tests {
         PreparedField::new(&union(v), true)
     }
 
+    /// Every child of `data`, and the same in groups.
+    fn all_groups(data: &PreparedField) -> (Vec<u32>, Vec<ChildLanes>) {
+        let all: Vec<u32> = (0..data.children.len() as u32).collect();
+        let mut groups = Vec::new();
+        group(&data.children, &all, &mut groups);
+        (all, groups)
+    }
+
     /// The lanes give exactly the scalar tests' decisions, on rays with
     /// zero direction components (orthographic views) and grazing pads.
     #[test]
@@ -380,9 +388,7 @@ mod tests {
         let mut kept = [0usize; 2];
         for round in 0..40 {
             let data = children(&mut rng, 5 + round % 19);
-            let all: Vec<u32> = (0..data.children.len() as u32).collect();
-            let mut groups = Vec::new();
-            group(&data.children, &all, &mut groups);
+            let (all, groups) = all_groups(&data);
             for _ in 0..200 {
                 let origin = rng.v(6.0);
                 let mut dir = rng.v(1.0).normalize_or(Vec3::Z);
@@ -439,9 +445,7 @@ mod tests {
         let mut kept = 0usize;
         for round in 0..40 {
             let data = children(&mut rng, 5 + round % 19);
-            let all: Vec<u32> = (0..data.children.len() as u32).collect();
-            let mut groups = Vec::new();
-            group(&data.children, &all, &mut groups);
+            let (_, groups) = all_groups(&data);
             for _ in 0..30 {
                 let n = 1 + (rng.next() % WIDTH as u64) as usize;
                 let flat_axis = (rng.next() % 4) as usize;

@@ -117,10 +117,11 @@ pub struct PacketTracer<'a> {
     tile_groups: Vec<ChildLanes>,
     packet: Vec<Candidate>,
     /// Scratch of [`PacketTracer::trace`]: per ray its candidate bits and
-    /// segment, the rays still to march, and the tile candidate of each
-    /// packet candidate.
+    /// segment (box entry, start and end; a shadow ray's start and end),
+    /// the rays still to march, and the tile candidate of each packet
+    /// candidate.
     masks: Vec<u64>,
-    segments: Vec<(f32, f32, f32, f32)>,
+    segments: Vec<(f32, f32, f32)>,
     queue: Vec<u32>,
     slots: Vec<u32>,
     /// Scratch: the candidates some ray of the tile needs, and the rays
@@ -566,11 +567,11 @@ fn soft_shadows_impl(
         for (i, chunk) in rays.chunks(LANES).enumerate() {
             for (l, start) in shadow_starts(pt.data, chunk, improved).iter().take(chunk.len()).enumerate() {
                 let Some((t, t1, mut keep)) = *start else {
-                    pt.segments.push((0.0, 0.0, 0.0, 0.0));
+                    pt.segments.push((0.0, 0.0, 0.0));
                     ranges.push(0..0);
                     continue;
                 };
-                pt.segments.push((t, t1, 0.0, 0.0));
+                pt.segments.push((t, t1, 0.0));
                 let start = lists.len();
                 while keep != 0 {
                     lists.push(keep.trailing_zeros());
@@ -583,11 +584,11 @@ fn soft_shadows_impl(
     }
     for (r, (sray, k)) in rays.iter().enumerate().skip(ranges.len()) {
         let Some((t, t1)) = soft_shadow_start(field, sray, *k, improved) else {
-            pt.segments.push((0.0, 0.0, 0.0, 0.0));
+            pt.segments.push((0.0, 0.0, 0.0));
             ranges.push(0..0);
             continue;
         };
-        pt.segments.push((t, t1, 0.0, 0.0));
+        pt.segments.push((t, t1, 0.0));
         match field.restriction() {
             Some(list) => {
                 let start = lists.len();
@@ -656,7 +657,7 @@ fn soft_shadows_impl(
     loop {
         let fresh = refill(&pt.queue, &mut next_in_queue, &mut live, &mut lane_ray, |l, r| {
             let (sray, k) = &rays[r as usize];
-            let (t, t1, _, _) = pt.segments[r as usize];
+            let (t, t1, _) = pt.segments[r as usize];
             marches.start(l, sray, *k, t, t1);
             lane_rays.set(l, &sray.ray);
         });
@@ -870,12 +871,12 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
         let mut live = 0u8;
         for (l, s) in segments_lanes(&data.bounds, params, &lanes, chunk.len()).iter().enumerate().take(chunk.len()) {
             let Some((box_in, t_start, t_end)) = *s else {
-                pt.segments.push((0.0, 0.0, 0.0, 0.0));
+                pt.segments.push((0.0, 0.0, 0.0));
                 continue;
             };
             let p = params_of(r0 + l);
             (seg.t0[l], seg.t1[l], seg.pad[l], seg.near[l]) = (t_start, t_end, p.pad(t_end), p.near(t_end));
-            pt.segments.push((box_in, t_start, t_end, seg.pad[l]));
+            pt.segments.push((box_in, t_start, t_end));
             live |= 1 << l;
         }
         if culling {
@@ -973,7 +974,7 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
         // Refill the free lanes.
         let fresh = refill(&pt.queue, &mut next_in_queue, &mut live, &mut lane_ray, |l, r| {
             let ray = &rays[r as usize];
-            let (box_in, t_start, t_end, _) = pt.segments[r as usize];
+            let (box_in, t_start, t_end) = pt.segments[r as usize];
             // Plain steps from the first value on; a negative first value
             // at the origin goes back to `Tracer::start`.
             let (tr, s) = Tracer::start_plain(box_in, t_start, t_end, &params_of(r as usize));
@@ -1035,7 +1036,7 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
             }
             if firsts & (1 << l) != 0 && best[l] < 0.0 {
                 // Inside a solid at the origin: `Tracer::start`'s march.
-                let (box_in, t_start, t_end, _) = pt.segments[lane_ray[l] as usize];
+                let (box_in, t_start, t_end) = pt.segments[lane_ray[l] as usize];
                 tracers[l] = Tracer::start(box_in, t_start, t_end).0;
                 plain &= !(1 << l);
             }

@@ -864,10 +864,7 @@ impl FrameBand<'_> {
     }
 
     fn put(&mut self, k: usize, s: &PixelSample, shaded: bool) {
-        self.depth[k] = s.depth;
-        self.normal[k] = s.normal;
-        self.steps[k] = s.steps;
-        self.position[k] = s.position;
+        self.put_geometry(k, s.depth, s.normal, s.steps, s.position);
         if shaded {
             self.color[k] = s.color;
             self.material[k] = s.albedo;

@@ -550,15 +550,6 @@ impl<'a> Shader<'a> {
         if !m.is_hit() {
             return None;
         }
-        if geometry && !normal.is_nan() {
-            let (position, normal) = self.geometry_given(ray, m, normal);
-            return Some(Surface {
-                t: m.t,
-                position,
-                normal,
-                material: Material { color: Vec3::ZERO, ..Material::DEFAULT },
-            });
-        }
         let position = ray.at(m.t);
         let (mut normal, material) = if normal.is_nan() {
             self.field.surface(position, self.settings.normal, !geometry, m.winner)
