@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 
 use anyhow::{bail, Context, Result};
 use spheretrace_render::output::{self, ImageFormat};
-use spheretrace_render::{Aov, RenderOptions, Scene};
+use spheretrace_render::{Aov, Channels, RenderOptions, Scene};
 
 use crate::lowargs::{
     BakeArgs, BenchArgs, CheckArgs, Command, EvalArgs, GridArgs, ImageArgs, ImportArgs, LowArgs, RenderArgs,
@@ -142,9 +142,11 @@ impl HiArgs {
 
 impl RenderJob {
     fn from_args(args: RenderArgs) -> Result<RenderJob> {
-        let options = render_options(&args.image)?;
+        let mut options = render_options(&args.image)?;
         ImageFormat::from_path(&args.output).context("invalid --output")?;
         let aovs = args.aovs.iter().map(|spec| parse_aov_spec(spec)).collect::<Result<Vec<_>>>()?;
+        // The frame keeps only what is written out.
+        options.channels = aovs.iter().fold(Channels::COLOR, |c, a| c | Channels::of(a.aov));
         let mut paths: Vec<&Path> = vec![&args.output];
         for a in &aovs {
             if let Some(p) = paths.iter().find(|p| same_path(p, &a.path)) {
@@ -207,13 +209,16 @@ impl RenderJob {
 
 impl BenchJob {
     fn from_args(args: BenchArgs) -> Result<BenchJob> {
-        let options = render_options(&ImageArgs {
+        let mut options = render_options(&ImageArgs {
             width: args.width,
             height: args.height,
             spp: args.spp,
             threads: args.threads,
             adaptive: args.adaptive,
         })?;
+        // What the timed renders keep: the colour, as a render to a PNG
+        // does, or the depth and normals.
+        options.channels = if args.geometry { Channels::DEPTH | Channels::NORMAL } else { Channels::COLOR };
         if !(1..=MAX_REPEAT).contains(&args.repeat) {
             bail!("invalid --repeat {}: must be in 1..={MAX_REPEAT}", args.repeat);
         }
@@ -369,7 +374,14 @@ pub fn render_options(args: &ImageArgs) -> Result<RenderOptions> {
     if let Some(n) = args.threads.filter(|n| !(1..=MAX_THREADS).contains(n)) {
         bail!("invalid --threads {n}: must be in 1..={MAX_THREADS}");
     }
-    Ok(RenderOptions { width: w, height: h, spp: args.spp, threads: args.threads, adaptive: args.adaptive })
+    Ok(RenderOptions {
+        width: w,
+        height: h,
+        spp: args.spp,
+        threads: args.threads,
+        adaptive: args.adaptive,
+        ..RenderOptions::default()
+    })
 }
 
 /// Parses `NAME=FILE`, checking the AOV name and the file's extension.

@@ -288,7 +288,7 @@ pub struct BenchArgs {
     #[arg(long, value_name = "LIST", value_delimiter = ',', value_parser = ["on", "off"])]
     pub pruning: Vec<String>,
 
-    /// Time depth-and-normal renders only (no shading, shadows or materials).
+    /// Time depth-and-normal renders only (no shading, shadows or materials; the frames keep the depth and normals only, as the renders without it keep the colour only).
     #[arg(long)]
     pub geometry: bool,
 

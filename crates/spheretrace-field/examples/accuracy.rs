@@ -60,7 +60,7 @@ fn split(shape: &Shape) -> (Shape, Vec<Shape>) {
 }
 
 fn time_render(scene: &Scene) -> (Frame, f64) {
-    let opts = RenderOptions { width: WIDTH, height: HEIGHT, spp: 1, threads: None, adaptive: false };
+    let opts = RenderOptions { width: WIDTH, height: HEIGHT, spp: 1, ..RenderOptions::default() };
     let t = Instant::now();
     let (frame, _) = render(scene, &opts, &|_, _| {}).expect("render");
     (frame, t.elapsed().as_secs_f64())

@@ -26,7 +26,7 @@ fn baked_sphere_renders_like_the_analytic_sphere() {
     let res = 64;
     let grid = bake(&analytic, &BakeOptions::new(res), &no_progress).unwrap();
     let h = grid.spacing().max_element();
-    let opts = RenderOptions { width: 96, height: 64, spp: 1, threads: Some(2), adaptive: false };
+    let opts = RenderOptions { width: 96, height: 64, spp: 1, threads: Some(2), ..RenderOptions::default() };
     let (a, _) = render(&scene(analytic), &opts, &|_, _| {}).unwrap();
     let (g, _) = render(&scene(Shape::grid(grid)), &opts, &|_, _| {}).unwrap();
     let mut both = 0;

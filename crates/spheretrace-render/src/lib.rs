@@ -38,7 +38,7 @@ pub mod shade;
 mod test_rng;
 
 pub use camera::{Ray, RayGenerator};
-pub use frame::{Aov, Frame};
+pub use frame::{Aov, Channels, Frame};
 pub use render::{render, render_geometry, Progress, RenderError, RenderOptions, RenderStats};
 pub use scene::*;
 pub use scenes::{builtin, builtin_names, lattice_shape, many_shape};

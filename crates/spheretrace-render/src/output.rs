@@ -110,6 +110,9 @@ pub enum OutputError {
     BadSize { path: PathBuf, width: u32, height: u32 },
     #[error("cannot write {}: the frame's {what} buffer has {len} values, expected {expected}", path.display())]
     BadFrame { path: PathBuf, what: &'static str, len: usize, expected: usize },
+    /// The render left the channel out (`RenderOptions::channels`).
+    #[error("cannot write {}: the frame has no {what} channel (the render was not asked for it)", path.display())]
+    MissingChannel { path: PathBuf, what: &'static str },
     #[error("cannot write {}", path.display())]
     Write {
         path: PathBuf,
@@ -458,6 +461,9 @@ fn check_frame(path: &Path, frame: &Frame, what: &'static str, len: usize) -> Re
         return Err(bad_size());
     }
     let expected = w.checked_mul(h).filter(|n| n.checked_mul(3 * 4).is_some()).ok_or_else(bad_size)?;
+    if len == 0 {
+        return Err(OutputError::MissingChannel { path: path.to_path_buf(), what });
+    }
     if len != expected {
         return Err(OutputError::BadFrame { path: path.to_path_buf(), what, len, expected });
     }

@@ -25,7 +25,7 @@ use glam::Vec3;
 use rayon::prelude::*;
 
 use crate::camera::{Footprint, Ray, RayGenerator};
-use crate::frame::Frame;
+use crate::frame::{Channels, Frame};
 use crate::march::{Field, March, PreparedField};
 use crate::packet::PacketTracer;
 use crate::scene::{Engine, Epsilon, NormalMethod, Scene, Settings, ShadowMode};
@@ -59,11 +59,14 @@ pub struct RenderOptions {
     /// Supersample only pixels on edges (depth, normal or material
     /// discontinuities) when `spp > 1`.
     pub adaptive: bool,
+    /// The frame's channels to store; the others come back empty, and
+    /// their memory is neither cleared nor written. All by default.
+    pub channels: Channels,
 }
 
 impl Default for RenderOptions {
     fn default() -> Self {
-        RenderOptions { width: 1280, height: 720, spp: 1, threads: None, adaptive: false }
+        RenderOptions { width: 1280, height: 720, spp: 1, threads: None, adaptive: false, channels: Channels::ALL }
     }
 }
 
@@ -135,9 +138,10 @@ pub fn render(
 
 /// Renders only the geometry of `scene`: depth, normal, position and steps
 /// of the ray through each pixel centre, with no shading, shadows or
-/// materials (the frame's `color` and `material` are zero). `opts.spp` and
-/// `opts.adaptive` are ignored. This is what depth-and-normal benchmarks
-/// measure.
+/// materials (the frame's `color` and `material`, if `opts.channels` asks
+/// for them, are zero). `opts.spp` and `opts.adaptive` are ignored. This,
+/// with `opts.channels` the depth and normals, is what depth-and-normal
+/// benchmarks measure.
 pub fn render_geometry(
     scene: &Scene,
     opts: &RenderOptions,
@@ -285,18 +289,39 @@ impl Job<'_> {
 
         // The frame is written in place, a band of tiles (TILE_SIZE rows)
         // per task. Its buffers start zeroed by the allocator, so what a
-        // geometry render leaves alone (colour and material) costs nothing.
+        // geometry render leaves alone (colour and material) costs nothing,
+        // and the channels not asked for are not even allocated. An
+        // adaptive render's edge mask reads them all.
+        let stored = if adaptive { Channels::ALL } else { self.opts.channels };
         let n = (w * h) as usize;
         let mut frame = Frame {
             width: w,
             height: h,
-            color: frame_buffer(n),
-            depth: frame_buffer(n),
-            normal: frame_buffer(n),
-            steps: frame_buffer(n),
-            position: frame_buffer(n),
-            material: frame_buffer(n),
+            color: channel_buffer(stored.contains(Channels::COLOR), n),
+            depth: channel_buffer(stored.contains(Channels::DEPTH), n),
+            normal: channel_buffer(stored.contains(Channels::NORMAL), n),
+            steps: channel_buffer(stored.contains(Channels::STEPS), n),
+            position: channel_buffer(stored.contains(Channels::POSITION), n),
+            material: channel_buffer(stored.contains(Channels::MATERIAL), n),
         };
+        // Huge pages for the channels the render writes, the advice taken
+        // in parallel (it may clear a first huge page of each).
+        #[cfg(target_os = "linux")]
+        {
+            let shaded = !self.geometry;
+            let f = &frame;
+            [
+                shaded.then(|| huge_page_span(&f.color)),
+                Some(huge_page_span(&f.depth)),
+                Some(huge_page_span(&f.normal)),
+                Some(huge_page_span(&f.steps)),
+                Some(huge_page_span(&f.position)),
+                shaded.then(|| huge_page_span(&f.material)),
+            ]
+            .into_par_iter()
+            .flatten()
+            .for_each(|(start, len)| advise_huge_pages(start, len));
+        }
         let band_len = (TILE_SIZE * w) as usize;
 
         // Pass 1: every pixel, full grid or (adaptive) centre ray only.
@@ -344,6 +369,7 @@ impl Job<'_> {
                 total_stats.add(st);
             }
         }
+        frame.retain(self.opts.channels);
         (frame, total_stats)
     }
 
@@ -504,7 +530,7 @@ impl Job<'_> {
             let scale = inv * inv;
             for (k, s) in sums.iter().enumerate() {
                 let (i, j) = (tile.x0 + (k % tw) as u32, tile.y0 + (k / tw) as u32);
-                out.color[at(i, j)] = *s * scale;
+                set(out.color, at(i, j), *s * scale);
             }
         }
         shader.count(tracer.evaluations() - tracer_start);
@@ -822,7 +848,9 @@ fn frame_sample(color: Vec3, (depth, normal, steps, position, material): Aovs<'_
     }
 }
 
-/// A band of rows of a [`Frame`]'s buffers, written by one task.
+/// A band of rows of a [`Frame`]'s buffers, written by one task. A
+/// channel the frame does not store is an empty slice, and writes to it
+/// are skipped.
 struct FrameBand<'a> {
     color: &'a mut [Vec3],
     depth: &'a mut [f32],
@@ -832,17 +860,26 @@ struct FrameBand<'a> {
     material: &'a mut [Vec3],
 }
 
+/// Stores `v` at pixel `k` of a band's channel, if the frame stores it.
+#[inline(always)]
+fn set<T>(channel: &mut [T], k: usize, v: T) {
+    if !channel.is_empty() {
+        channel[k] = v;
+    }
+}
+
 impl FrameBand<'_> {
-    /// Stores sample `s` at pixel `k` of the band; colour and material
-    /// only if `shaded`.
-    #[inline]
     /// Unshaded misses at `range`: what [`FrameBand::put`] would write,
     /// leaving alone the channels whose zeros from the allocator are
     /// already right.
     fn put_misses(&mut self, range: std::ops::Range<usize>) {
         debug_assert!(MISS.normal == Vec3::ZERO && MISS.steps == 0);
-        self.depth[range.clone()].fill(MISS.depth);
-        self.position[range].fill(MISS.position);
+        if !self.depth.is_empty() {
+            self.depth[range.clone()].fill(MISS.depth);
+        }
+        if !self.position.is_empty() {
+            self.position[range].fill(MISS.position);
+        }
     }
 
     /// An unshaded miss after `steps` steps at pixel `k`: what
@@ -850,45 +887,57 @@ impl FrameBand<'_> {
     /// zero from the allocator is already right.
     fn put_miss(&mut self, k: usize, steps: u32) {
         debug_assert!(MISS.normal == Vec3::ZERO);
-        self.depth[k] = MISS.depth;
-        self.steps[k] = steps;
-        self.position[k] = MISS.position;
+        set(self.depth, k, MISS.depth);
+        set(self.steps, k, steps);
+        set(self.position, k, MISS.position);
     }
 
     /// An unshaded hit at pixel `k`: what [`FrameBand::put`] would write.
     fn put_geometry(&mut self, k: usize, depth: f32, normal: Vec3, steps: u32, position: Vec3) {
-        self.depth[k] = depth;
-        self.normal[k] = normal;
-        self.steps[k] = steps;
-        self.position[k] = position;
+        set(self.depth, k, depth);
+        set(self.normal, k, normal);
+        set(self.steps, k, steps);
+        set(self.position, k, position);
     }
 
+    /// Stores sample `s` at pixel `k` of the band; colour and material
+    /// only if `shaded`.
+    #[inline]
     fn put(&mut self, k: usize, s: &PixelSample, shaded: bool) {
         self.put_geometry(k, s.depth, s.normal, s.steps, s.position);
         if shaded {
-            self.color[k] = s.color;
-            self.material[k] = s.albedo;
+            set(self.color, k, s.color);
+            set(self.material, k, s.albedo);
         }
     }
 }
 
 /// The frame cut into bands of `len` pixels, in parallel, with each band's
-/// index.
+/// index; an empty channel gives every band an empty slice.
 fn frame_bands(frame: &mut Frame, len: usize) -> impl ParallelIterator<Item = (usize, FrameBand<'_>)> {
+    let count = (frame.width as usize * frame.height as usize).div_ceil(len);
+    fn cut<T>(v: &mut [T], len: usize, count: usize) -> std::vec::IntoIter<&mut [T]> {
+        let bands: Vec<&mut [T]> =
+            if v.is_empty() { (0..count).map(|_| Default::default()).collect() } else { v.chunks_mut(len).collect() };
+        debug_assert_eq!(bands.len(), count);
+        bands.into_iter()
+    }
     let Frame { color, depth, normal, steps, position, material, .. } = frame;
-    (
-        color.par_chunks_mut(len),
-        depth.par_chunks_mut(len),
-        normal.par_chunks_mut(len),
-        steps.par_chunks_mut(len),
-        position.par_chunks_mut(len),
-        material.par_chunks_mut(len),
-    )
-        .into_par_iter()
-        .enumerate()
-        .map(|(b, (color, depth, normal, steps, position, material))| {
-            (b, FrameBand { color, depth, normal, steps, position, material })
+    let (mut color, mut depth, mut normal) = (cut(color, len, count), cut(depth, len, count), cut(normal, len, count));
+    let (mut steps, mut position, mut material) =
+        (cut(steps, len, count), cut(position, len, count), cut(material, len, count));
+    const CUT: &str = "a slice for every band";
+    let bands: Vec<FrameBand<'_>> = (0..count)
+        .map(|_| FrameBand {
+            color: color.next().expect(CUT),
+            depth: depth.next().expect(CUT),
+            normal: normal.next().expect(CUT),
+            steps: steps.next().expect(CUT),
+            position: position.next().expect(CUT),
+            material: material.next().expect(CUT),
         })
+        .collect();
+    bands.into_par_iter().enumerate()
 }
 
 /// The tiles of band `band` (rows `band·TILE_SIZE ..`), left to right.
@@ -968,11 +1017,13 @@ fn edge_mask_by(pixel: impl Fn(usize) -> PixelSample, width: u32, height: u32) -
     mask
 }
 
-/// A zeroed frame channel of `n` values. Large buffers come straight from
-/// the kernel untouched (the allocator maps fresh zero pages), and on
-/// Linux they are marked for transparent huge pages before their first
-/// write: filling a 1024² frame otherwise takes thousands of 4 KiB page
-/// faults, which cost more than tracing the rays of a simple scene.
+/// A zeroed frame channel of `n` values if `stored`, else an empty one.
+/// Large buffers come straight from the kernel untouched (the allocator
+/// maps fresh zero pages); [`huge_page_span`] and [`advise_huge_pages`]
+/// then mark those the render writes for transparent huge pages before
+/// their first write: filling a 1024² frame otherwise takes thousands of
+/// 4 KiB page faults, which cost more than tracing the rays of a simple
+/// scene.
 ///
 /// A buffer of at least [`FRESH_MAP`] bytes asks for more capacity than
 /// that, so that glibc maps it fresh every time. Its mapping threshold
@@ -983,9 +1034,12 @@ fn edge_mask_by(pixel: impl Fn(usize) -> PixelSample, width: u32, height: u32) -
 /// alone. That tripled the cost of an empty 1024² frame (8 → 22 ms on 1
 /// thread). The capacity beyond `n` is address space only, never touched
 /// (elsewhere than glibc it is merely unused).
-fn frame_buffer<T: bytemuck::Zeroable>(n: usize) -> Vec<T> {
+fn channel_buffer<T: bytemuck::Zeroable>(stored: bool, n: usize) -> Vec<T> {
+    if !stored {
+        return Vec::new();
+    }
     let size = std::mem::size_of::<T>().max(1);
-    let mut v: Vec<T> = if n * size >= FRESH_MAP {
+    let v: Vec<T> = if n * size >= FRESH_MAP {
         let mut v = bytemuck::zeroed_vec(n.max(MAPPED_ALWAYS.div_ceil(size)));
         v.truncate(n);
         v
@@ -993,9 +1047,14 @@ fn frame_buffer<T: bytemuck::Zeroable>(n: usize) -> Vec<T> {
         bytemuck::zeroed_vec(n)
     };
     debug_assert_eq!(v.len(), n);
-    #[cfg(target_os = "linux")]
-    advise_huge_pages(v.as_mut_ptr().cast_const().cast(), v.capacity() * size);
     v
+}
+
+/// The address and length in bytes of `v`'s allocation, for
+/// [`advise_huge_pages`] (as integers, to cross threads).
+#[cfg(target_os = "linux")]
+fn huge_page_span<T>(v: &Vec<T>) -> (usize, usize) {
+    (v.as_ptr() as usize, v.capacity() * std::mem::size_of::<T>())
 }
 
 /// Channels of at least this many bytes get [`MAPPED_ALWAYS`] of capacity.
@@ -1018,15 +1077,15 @@ const MAPPED_ALWAYS: usize = (34 << 20) - (4 << 10);
 /// at a time (512 faults a channel); it is collapsed into a huge page
 /// at once instead.
 #[cfg(target_os = "linux")]
-fn advise_huge_pages(ptr: *const u8, len: usize) {
+fn advise_huge_pages(ptr: usize, len: usize) {
     const HUGE: usize = 2 << 20;
     const PAGE: usize = 4 << 10;
     // Linux's MADV_COLLAPSE (6.1 and later; older kernels refuse it).
     const MADV_COLLAPSE: libc::c_int = 25;
-    let floor = ptr as usize / HUGE * HUGE;
-    let head = ptr as usize - floor < PAGE;
-    let start = if head { floor } else { (ptr as usize).next_multiple_of(HUGE) };
-    let end = (ptr as usize + len) / HUGE * HUGE;
+    let floor = ptr / HUGE * HUGE;
+    let head = ptr - floor < PAGE;
+    let start = if head { floor } else { ptr.next_multiple_of(HUGE) };
+    let end = (ptr + len) / HUGE * HUGE;
     if end > start {
         // SAFETY: the range lies inside one live mapping, that of the
         // caller's allocation (and, for `head`, the page of its header);
@@ -1051,7 +1110,12 @@ mod tests {
     fn frame_buffers_are_zeroed_at_every_size() {
         for n in [0, 1, 1000, (1 << 20) / 12, (1 << 20) / 12 + 1, 1 << 20, 3 << 20] {
             for _ in 0..2 {
-                let mut v: Vec<Vec3> = frame_buffer(n);
+                let mut v: Vec<Vec3> = channel_buffer(true, n);
+                #[cfg(target_os = "linux")]
+                {
+                    let (start, len) = huge_page_span(&v);
+                    advise_huge_pages(start, len);
+                }
                 assert_eq!(v.len(), n);
                 assert!(v.iter().all(|&x| x == Vec3::ZERO), "n = {n}");
                 if n * 12 >= FRESH_MAP {
@@ -1059,8 +1123,9 @@ mod tests {
                 }
                 v.fill(Vec3::ONE);
             }
-            let d: Vec<f32> = frame_buffer(n);
+            let d: Vec<f32> = channel_buffer(true, n);
             assert!(d.len() == n && d.iter().all(|&x| x == 0.0));
+            assert!(channel_buffer::<u32>(false, n).is_empty());
         }
     }
 }

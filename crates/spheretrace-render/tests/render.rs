@@ -8,8 +8,8 @@ use std::sync::Mutex;
 use glam::Vec3;
 use spheretrace_core::{plane, sphere};
 use spheretrace_render::{
-    builtin, builtin_names, render, Camera, Epsilon, Frame, Projection, RayGenerator, RenderError, RenderOptions,
-    RenderStats, Scene, Settings,
+    builtin, builtin_names, render, render_geometry, Aov, Camera, Channels, Engine, Epsilon, Frame, Projection,
+    RayGenerator, RenderError, RenderOptions, RenderStats, Scene, Settings,
 };
 
 fn opts(width: u32, height: u32) -> RenderOptions {
@@ -187,6 +187,53 @@ fn supersampling_averages_but_aovs_come_from_the_pixel_centre() {
             / many.color.len() as f32;
         assert!(diff > 1e-4 && diff < 0.05, "{diff}");
     }
+}
+
+/// A render asked for some channels stores exactly those, with the values
+/// of a render of all of them, with every engine, geometry or shaded,
+/// adaptive or not; the rest come back empty.
+#[test]
+fn a_render_stores_exactly_the_channels_asked_for() {
+    let mut scene = sphere_and_plane(Epsilon::PixelFootprint { factor: 0.5, min: 1e-4 });
+    let subsets = [
+        Channels::NONE,
+        Channels::COLOR,
+        Channels::DEPTH | Channels::NORMAL,
+        Channels::STEPS | Channels::POSITION | Channels::MATERIAL,
+        Channels::COLOR | Channels::of(Aov::Depth),
+    ];
+    for engine in Engine::ALL {
+        scene.settings.engine = engine;
+        for (spp, adaptive) in [(1, false), (2, true)] {
+            let base = RenderOptions { spp, adaptive, threads: Some(2), ..opts(70, 40) };
+            for geometry in [false, true] {
+                let run = |channels| {
+                    let o = RenderOptions { channels, ..base };
+                    let (f, _) =
+                        if geometry { render_geometry(&scene, &o, &|_, _| {}) } else { render(&scene, &o, &|_, _| {}) }
+                            .expect("render");
+                    f
+                };
+                let all = run(Channels::ALL);
+                assert_eq!(all.channels(), Channels::ALL);
+                for want in subsets {
+                    let f = run(want);
+                    let what = format!("{engine:?} spp {spp} adaptive {adaptive} geometry {geometry}: {want}");
+                    assert_eq!(f.channels(), want, "{what}");
+                    let mut expected = all.clone();
+                    expected.retain(want);
+                    assert!(bits(&f) == bits(&expected), "{what}");
+                }
+            }
+        }
+    }
+    // Writing a channel the frame does not store is an error that names it.
+    let (f, _) = go(&scene, &RenderOptions { channels: Channels::COLOR, ..opts(8, 8) });
+    let dir = tempfile::tempdir().unwrap();
+    let path = dir.path().join("depth.npy");
+    let err = spheretrace_render::output::write_aov(&path, &f, Aov::Depth).unwrap_err();
+    assert!(err.to_string().contains("no depth channel"), "{err}");
+    assert!(!path.exists());
 }
 
 #[test]

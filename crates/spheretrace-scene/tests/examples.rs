@@ -108,7 +108,7 @@ fn the_parameters_example_takes_set_values() {
 
 #[test]
 fn every_example_renders_a_tiny_image() {
-    let opts = RenderOptions { width: 24, height: 16, spp: 1, threads: Some(1), adaptive: false };
+    let opts = RenderOptions { width: 24, height: 16, spp: 1, threads: Some(1), ..RenderOptions::default() };
     for p in examples() {
         let scene = load_file(&p, &LoadOptions::default()).unwrap();
         let (frame, _) = render(&scene, &opts, &|_, _| {}).unwrap_or_else(|e| panic!("{}: {e}", p.display()));

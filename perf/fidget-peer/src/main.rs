@@ -24,7 +24,9 @@ use nalgebra::{Matrix4, Vector3};
 use spheretrace_core::glam::Vec3;
 use spheretrace_core::program::{Backend, Evaluator, Program};
 use spheretrace_core::Shape;
-use spheretrace_render::{render_geometry, Camera, Engine, Epsilon, Frame, Projection, RenderOptions, Scene, Settings};
+use spheretrace_render::{
+    render_geometry, Camera, Channels, Engine, Epsilon, Frame, Projection, RenderOptions, Scene, Settings,
+};
 
 // ---------------------------------------------------------------------------
 // Options
@@ -360,7 +362,14 @@ fn our_scene(m: &Model, size: u32, engine: Engine) -> Scene {
 const TIGHT_EPSILON: f32 = 1e-5;
 
 fn our_render(scene: &Scene, size: u32, threads: usize) -> (Frame, Timing) {
-    let opts = RenderOptions { width: size, height: size, threads: Some(threads), ..Default::default() };
+    // The frame keeps what Fidget's image holds: depth and normals.
+    let opts = RenderOptions {
+        width: size,
+        height: size,
+        threads: Some(threads),
+        channels: Channels::DEPTH | Channels::NORMAL,
+        ..Default::default()
+    };
     let t0 = Timer::start();
     let (frame, _stats) = render_geometry(scene, &opts, &|_, _| {}).expect("render_geometry");
     (frame, t0.stop())
