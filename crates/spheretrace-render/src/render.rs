@@ -19,7 +19,7 @@
 //! normal crease, a material change or a visible colour step, see
 //! [`edge_mask`]) get the full grid in a second pass.
 
-use std::sync::atomic::{AtomicU64, Ordering};
+use std::sync::atomic::{AtomicU64, AtomicUsize, Ordering};
 
 use glam::Vec3;
 use rayon::prelude::*;
@@ -324,27 +324,37 @@ impl Job<'_> {
         }
         let band_len = (TILE_SIZE * w) as usize;
 
-        // Pass 1: every pixel, full grid or (adaptive) centre ray only.
+        // Pass 1: every pixel, full grid or (adaptive) centre ray only. A
+        // worker a thread takes the next tile until none is left: heavy
+        // tiles are few, and a static split of them (bands, or rayon's
+        // ranges of tiles) left a thread idle at the end.
         let first_spp = if adaptive { 1 } else { spp };
-        let stats: Vec<RenderStats> = frame_bands(&mut frame, band_len)
-            .map(|(band, mut out)| {
+        let tiles: Vec<Tile> = (0..h.div_ceil(TILE_SIZE)).flat_map(|band| band_tiles(band, w, h)).collect();
+        let shared = SharedFrame::new(&mut frame);
+        let next = AtomicUsize::new(0);
+        let workers = rayon::current_num_threads().clamp(1, tiles.len());
+        let mut total_stats = (0..workers)
+            .into_par_iter()
+            .map(|_| {
                 let mut stats = RenderStats::default();
                 let mut scratch = self.packets.then(|| PacketScratch::new(self));
-                for tile in band_tiles(band as u32, w, h) {
+                while let Some(tile) = tiles.get(next.fetch_add(1, Ordering::Relaxed)) {
+                    // SAFETY: each tile is taken once, and tiles do not
+                    // overlap.
+                    let mut out = unsafe { shared.tile(tile) };
                     let st = match &mut scratch {
-                        Some(scratch) => self.render_tile_packets(&tile, first_spp, &mut out, scratch),
-                        None => self.render_tile(&tile, first_spp, &mut out),
+                        Some(scratch) => self.render_tile_packets(tile, first_spp, &mut out, scratch),
+                        None => self.render_tile(tile, first_spp, &mut out),
                     };
                     stats.add(&st);
                     tick();
                 }
                 stats
             })
-            .collect();
-        let mut total_stats = RenderStats::default();
-        for st in &stats {
-            total_stats.add(st);
-        }
+            .reduce(RenderStats::default, |mut a, b| {
+                a.add(&b);
+                a
+            });
 
         // Pass 2 (adaptive): the full grid on edge pixels only.
         if adaptive {
@@ -375,10 +385,9 @@ impl Job<'_> {
 
     /// Renders every pixel of `tile` with an `spp × spp` grid; returns the
     /// samples row-major within the tile.
-    fn render_tile(&self, tile: &Tile, spp: u32, out: &mut FrameBand<'_>) -> RenderStats {
+    fn render_tile(&self, tile: &Tile, spp: u32, out: &mut TileOut<'_>) -> RenderStats {
         let mut shader = self.shader();
         let mut stats = RenderStats { tiles: 1, ..RenderStats::default() };
-        let w = self.opts.width;
         for j in tile.y0..tile.y0 + tile.h {
             for i in tile.x0..tile.x0 + tile.w {
                 let sample = if spp == 1 {
@@ -391,7 +400,7 @@ impl Job<'_> {
                     stats.supersampled_pixels += 1;
                     self.grid_pixel(&mut shader, &mut stats, i, j, spp, None)
                 };
-                out.put(((j - tile.y0) * w + i) as usize, &sample, !self.geometry);
+                out.put(i, j, &sample, !self.geometry);
             }
         }
         stats.evaluations = shader.evaluations();
@@ -407,7 +416,7 @@ impl Job<'_> {
         &'j self,
         tile: &Tile,
         spp: u32,
-        out: &mut FrameBand<'_>,
+        out: &mut TileOut<'_>,
         scratch: &mut PacketScratch<'j>,
     ) -> RenderStats {
         let PacketScratch { shader, tracer, shadows, rays, marches, normals, within } = scratch;
@@ -428,9 +437,6 @@ impl Job<'_> {
         };
         let pad = params.pad(far.min(params.max_distance) * 1.001);
         let (tw, th) = (tile.w as usize, tile.h as usize);
-        // The band's index of the tile's pixel (i, j).
-        let w = self.opts.width as usize;
-        let at = |i: u32, j: u32| (j - tile.y0) as usize * w + i as usize;
         let mut sums = vec![Vec3::ZERO; if self.geometry { 0 } else { tw * th }];
         // Sample positions within the pixel: (offset, shaded, gives the
         // AOVs). Even grids trace an extra, unshaded centre probe.
@@ -456,7 +462,7 @@ impl Job<'_> {
         if self.geometry && tracer.tile_meets_nothing() {
             stats.primary_rays += (tile.w * tile.h) as u64 * samples.len() as u64;
             for j in tile.y0..y1 {
-                out.put_misses(at(tile.x0, j)..at(x1, j));
+                out.put_misses(j, tile.x0..x1);
             }
             return stats;
         }
@@ -473,7 +479,7 @@ impl Job<'_> {
                     // is `MISS`.
                     stats.primary_rays += ((x1 - x0) * (y1 - y0)) as u64 * samples.len() as u64;
                     for j in y0..y1 {
-                        out.put_misses(at(x0, j)..at(x1, j));
+                        out.put_misses(j, x0..x1);
                     }
                     continue;
                 }
@@ -501,10 +507,10 @@ impl Job<'_> {
                                 continue;
                             }
                             if !m.is_hit() {
-                                out.put_miss(at(i, j), m.steps);
+                                out.put_miss(i, j, m.steps);
                             } else {
                                 let (position, normal) = shader.geometry_given(ray, m, normals[k]);
-                                out.put_geometry(at(i, j), m.t, normal, m.steps, position);
+                                out.put_geometry(i, j, m.t, normal, m.steps, position);
                             }
                             continue;
                         }
@@ -520,7 +526,7 @@ impl Job<'_> {
                             sums[(j - tile.y0) as usize * tw + (i - tile.x0) as usize] += s.color;
                         }
                         if aov {
-                            out.put(at(i, j), &s, !self.geometry);
+                            out.put(i, j, &s, !self.geometry);
                         }
                     }
                 }
@@ -530,7 +536,7 @@ impl Job<'_> {
             let scale = inv * inv;
             for (k, s) in sums.iter().enumerate() {
                 let (i, j) = (tile.x0 + (k % tw) as u32, tile.y0 + (k / tw) as u32);
-                set(out.color, at(i, j), *s * scale);
+                out.put_color(i, j, *s * scale);
             }
         }
         shader.count(tracer.evaluations() - tracer_start);
@@ -848,96 +854,179 @@ fn frame_sample(color: Vec3, (depth, normal, steps, position, material): Aovs<'_
     }
 }
 
-/// A band of rows of a [`Frame`]'s buffers, written by one task. A
-/// channel the frame does not store is an empty slice, and writes to it
-/// are skipped.
-struct FrameBand<'a> {
-    color: &'a mut [Vec3],
-    depth: &'a mut [f32],
-    normal: &'a mut [Vec3],
-    steps: &'a mut [u32],
-    position: &'a mut [Vec3],
-    material: &'a mut [Vec3],
+/// A [`Frame`]'s channels written by many tasks at once, each through the
+/// [`TileOut`] of its own tile; a channel the frame does not store has no
+/// pixels, and writes to it are skipped.
+struct SharedFrame<'f> {
+    width: u32,
+    height: u32,
+    color: Channel<Vec3>,
+    depth: Channel<f32>,
+    normal: Channel<Vec3>,
+    steps: Channel<u32>,
+    position: Channel<Vec3>,
+    material: Channel<Vec3>,
+    _frame: std::marker::PhantomData<&'f mut Frame>,
 }
 
-/// Stores `v` at pixel `k` of a band's channel, if the frame stores it.
-#[inline(always)]
-fn set<T>(channel: &mut [T], k: usize, v: T) {
-    if !channel.is_empty() {
-        channel[k] = v;
+/// A channel's buffer, or null when the frame does not store it.
+struct Channel<T>(*mut T);
+
+impl<T: Copy> Channel<T> {
+    fn of(v: &mut [T]) -> Channel<T> {
+        Channel(if v.is_empty() { std::ptr::null_mut() } else { v.as_mut_ptr() })
+    }
+
+    /// Stores `v` at index `k`, if the channel is stored.
+    ///
+    /// # Safety
+    /// `k` is a pixel of the frame that no other thread reads or writes.
+    #[inline(always)]
+    unsafe fn set(&self, k: usize, v: T) {
+        if !self.0.is_null() {
+            // SAFETY: a stored channel has a value for every pixel, and
+            // the caller owns pixel `k`.
+            unsafe { self.0.add(k).write(v) };
+        }
+    }
+
+    /// Stores `v` at indices `start..start + len`, if the channel is stored.
+    ///
+    /// # Safety
+    /// Those are pixels of the frame that no other thread reads or writes.
+    #[inline(always)]
+    unsafe fn fill(&self, start: usize, len: usize, v: T) {
+        if !self.0.is_null() {
+            // SAFETY: as for `set`, for each of the pixels.
+            unsafe { std::slice::from_raw_parts_mut(self.0.add(start), len) }.fill(v);
+        }
     }
 }
 
-impl FrameBand<'_> {
-    /// Unshaded misses at `range`: what [`FrameBand::put`] would write,
-    /// leaving alone the channels whose zeros from the allocator are
-    /// already right.
-    fn put_misses(&mut self, range: std::ops::Range<usize>) {
+// SAFETY: the channels are plain values; each pixel is written by one
+// thread only (see `SharedFrame::tile`), and the frame is borrowed
+// exclusively for as long as the `SharedFrame` lives.
+unsafe impl Sync for SharedFrame<'_> {}
+
+impl<'f> SharedFrame<'f> {
+    fn new(frame: &'f mut Frame) -> SharedFrame<'f> {
+        let n = frame.width as usize * frame.height as usize;
+        for len in [frame.color.len(), frame.depth.len(), frame.normal.len()].into_iter().chain([
+            frame.steps.len(),
+            frame.position.len(),
+            frame.material.len(),
+        ]) {
+            assert!(len == 0 || len == n, "a channel of {len} values in a frame of {n} pixels");
+        }
+        SharedFrame {
+            width: frame.width,
+            height: frame.height,
+            color: Channel::of(&mut frame.color),
+            depth: Channel::of(&mut frame.depth),
+            normal: Channel::of(&mut frame.normal),
+            steps: Channel::of(&mut frame.steps),
+            position: Channel::of(&mut frame.position),
+            material: Channel::of(&mut frame.material),
+            _frame: std::marker::PhantomData,
+        }
+    }
+
+    /// The writer of the pixels of `tile`, which must lie in the frame.
+    ///
+    /// # Safety
+    /// While it lives, no other `TileOut` of this frame may cover any of
+    /// its pixels.
+    unsafe fn tile(&self, tile: &Tile) -> TileOut<'_> {
+        let (x1, y1) = (tile.x0 + tile.w, tile.y0 + tile.h);
+        assert!(x1 <= self.width && y1 <= self.height, "tile {tile:?} outside the frame");
+        TileOut { frame: self, x0: tile.x0, x1, y0: tile.y0, y1 }
+    }
+}
+
+/// The pixels of one tile of a [`SharedFrame`], the only ones it writes.
+struct TileOut<'s> {
+    frame: &'s SharedFrame<'s>,
+    x0: u32,
+    x1: u32,
+    y0: u32,
+    y1: u32,
+}
+
+impl TileOut<'_> {
+    /// The frame's index of pixel `(i, j)`, which must be in the tile.
+    #[inline(always)]
+    fn index(&self, i: u32, j: u32) -> usize {
+        assert!(
+            (self.x0..self.x1).contains(&i) && (self.y0..self.y1).contains(&j),
+            "pixel ({i}, {j}) outside the tile"
+        );
+        j as usize * self.frame.width as usize + i as usize
+    }
+
+    /// Unshaded misses at pixels `xs` of row `j`: what [`TileOut::put`]
+    /// would write, leaving alone the channels whose zeros from the
+    /// allocator are already right.
+    fn put_misses(&mut self, j: u32, xs: std::ops::Range<u32>) {
         debug_assert!(MISS.normal == Vec3::ZERO && MISS.steps == 0);
-        if !self.depth.is_empty() {
-            self.depth[range.clone()].fill(MISS.depth);
+        if xs.is_empty() {
+            return;
         }
-        if !self.position.is_empty() {
-            self.position[range].fill(MISS.position);
+        let (start, _) = (self.index(xs.start, j), self.index(xs.end - 1, j));
+        let f = self.frame;
+        // SAFETY: the pixels of `xs` are the tile's (checked above).
+        unsafe {
+            f.depth.fill(start, xs.len(), MISS.depth);
+            f.position.fill(start, xs.len(), MISS.position);
         }
     }
 
-    /// An unshaded miss after `steps` steps at pixel `k`: what
-    /// [`FrameBand::put`] would write, leaving alone the normal, whose
-    /// zero from the allocator is already right.
-    fn put_miss(&mut self, k: usize, steps: u32) {
+    /// An unshaded miss after `steps` steps at pixel `(i, j)`: what
+    /// [`TileOut::put`] would write, leaving alone the normal, whose zero
+    /// from the allocator is already right.
+    fn put_miss(&mut self, i: u32, j: u32, steps: u32) {
         debug_assert!(MISS.normal == Vec3::ZERO);
-        set(self.depth, k, MISS.depth);
-        set(self.steps, k, steps);
-        set(self.position, k, MISS.position);
-    }
-
-    /// An unshaded hit at pixel `k`: what [`FrameBand::put`] would write.
-    fn put_geometry(&mut self, k: usize, depth: f32, normal: Vec3, steps: u32, position: Vec3) {
-        set(self.depth, k, depth);
-        set(self.normal, k, normal);
-        set(self.steps, k, steps);
-        set(self.position, k, position);
-    }
-
-    /// Stores sample `s` at pixel `k` of the band; colour and material
-    /// only if `shaded`.
-    #[inline]
-    fn put(&mut self, k: usize, s: &PixelSample, shaded: bool) {
-        self.put_geometry(k, s.depth, s.normal, s.steps, s.position);
-        if shaded {
-            set(self.color, k, s.color);
-            set(self.material, k, s.albedo);
+        let (k, f) = (self.index(i, j), self.frame);
+        // SAFETY: pixel `k` is the tile's.
+        unsafe {
+            f.depth.set(k, MISS.depth);
+            f.steps.set(k, steps);
+            f.position.set(k, MISS.position);
         }
     }
-}
 
-/// The frame cut into bands of `len` pixels, in parallel, with each band's
-/// index; an empty channel gives every band an empty slice.
-fn frame_bands(frame: &mut Frame, len: usize) -> impl ParallelIterator<Item = (usize, FrameBand<'_>)> {
-    let count = (frame.width as usize * frame.height as usize).div_ceil(len);
-    fn cut<T>(v: &mut [T], len: usize, count: usize) -> std::vec::IntoIter<&mut [T]> {
-        let bands: Vec<&mut [T]> =
-            if v.is_empty() { (0..count).map(|_| Default::default()).collect() } else { v.chunks_mut(len).collect() };
-        debug_assert_eq!(bands.len(), count);
-        bands.into_iter()
+    /// An unshaded hit at pixel `(i, j)`: what [`TileOut::put`] would write.
+    fn put_geometry(&mut self, i: u32, j: u32, depth: f32, normal: Vec3, steps: u32, position: Vec3) {
+        let (k, f) = (self.index(i, j), self.frame);
+        // SAFETY: pixel `k` is the tile's.
+        unsafe {
+            f.depth.set(k, depth);
+            f.normal.set(k, normal);
+            f.steps.set(k, steps);
+            f.position.set(k, position);
+        }
     }
-    let Frame { color, depth, normal, steps, position, material, .. } = frame;
-    let (mut color, mut depth, mut normal) = (cut(color, len, count), cut(depth, len, count), cut(normal, len, count));
-    let (mut steps, mut position, mut material) =
-        (cut(steps, len, count), cut(position, len, count), cut(material, len, count));
-    const CUT: &str = "a slice for every band";
-    let bands: Vec<FrameBand<'_>> = (0..count)
-        .map(|_| FrameBand {
-            color: color.next().expect(CUT),
-            depth: depth.next().expect(CUT),
-            normal: normal.next().expect(CUT),
-            steps: steps.next().expect(CUT),
-            position: position.next().expect(CUT),
-            material: material.next().expect(CUT),
-        })
-        .collect();
-    bands.into_par_iter().enumerate()
+
+    /// The colour of pixel `(i, j)`.
+    fn put_color(&mut self, i: u32, j: u32, color: Vec3) {
+        let k = self.index(i, j);
+        // SAFETY: pixel `k` is the tile's.
+        unsafe { self.frame.color.set(k, color) };
+    }
+
+    /// Stores sample `s` at pixel `(i, j)`; colour and material only if
+    /// `shaded`.
+    #[inline]
+    fn put(&mut self, i: u32, j: u32, s: &PixelSample, shaded: bool) {
+        self.put_geometry(i, j, s.depth, s.normal, s.steps, s.position);
+        if shaded {
+            let k = self.index(i, j);
+            // SAFETY: pixel `k` is the tile's.
+            unsafe {
+                self.frame.color.set(k, s.color);
+                self.frame.material.set(k, s.albedo);
+            }
+        }
+    }
 }
 
 /// The tiles of band `band` (rows `band·TILE_SIZE ..`), left to right.
@@ -1102,6 +1191,64 @@ fn advise_huge_pages(ptr: usize, len: usize) {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// Tiles written from threads at once each fill exactly their own
+    /// pixels, of the stored channels only.
+    #[test]
+    fn shared_frame_tiles_write_their_own_pixels() {
+        let (w, h) = (37u32, 23u32);
+        let n = (w * h) as usize;
+        let mut frame = Frame {
+            width: w,
+            height: h,
+            color: channel_buffer(true, n),
+            depth: channel_buffer(true, n),
+            steps: channel_buffer(true, n),
+            ..Frame::default()
+        };
+        let tiles: Vec<Tile> = (0..h.div_ceil(8))
+            .flat_map(|b| {
+                (0..w).step_by(8).map(move |x0| Tile { x0, y0: b * 8, w: 8.min(w - x0), h: 8.min(h - b * 8) })
+            })
+            .collect();
+        let shared = SharedFrame::new(&mut frame);
+        std::thread::scope(|s| {
+            for (id, tile) in tiles.iter().enumerate() {
+                let shared = &shared;
+                s.spawn(move || {
+                    // SAFETY: one writer a tile, and the tiles do not overlap.
+                    let mut out = unsafe { shared.tile(tile) };
+                    for j in tile.y0..tile.y0 + tile.h {
+                        out.put_misses(j, tile.x0..tile.x0 + tile.w);
+                        for i in tile.x0..tile.x0 + tile.w {
+                            out.put_color(i, j, Vec3::splat(id as f32));
+                            out.put_miss(i, j, id as u32);
+                        }
+                    }
+                });
+            }
+        });
+        for (id, t) in tiles.iter().enumerate() {
+            for j in t.y0..t.y0 + t.h {
+                for i in t.x0..t.x0 + t.w {
+                    let k = frame.index(i, j);
+                    assert_eq!((frame.color[k], frame.steps[k]), (Vec3::splat(id as f32), id as u32));
+                    assert_eq!(frame.depth[k], f32::INFINITY);
+                }
+            }
+        }
+        assert!(frame.normal.is_empty() && frame.position.is_empty() && frame.material.is_empty());
+    }
+
+    #[test]
+    #[should_panic(expected = "outside the tile")]
+    fn a_tile_cannot_write_past_its_pixels() {
+        let mut frame = Frame { width: 16, height: 16, depth: channel_buffer(true, 256), ..Frame::default() };
+        let shared = SharedFrame::new(&mut frame);
+        // SAFETY: the only writer.
+        let mut out = unsafe { shared.tile(&Tile { x0: 0, y0: 0, w: 8, h: 8 }) };
+        out.put_miss(8, 0, 1);
+    }
 
     /// Channels of every size come back zeroed and of the asked length,
     /// also when a large block was just freed (which glibc would otherwise
