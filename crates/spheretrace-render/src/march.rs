@@ -1033,6 +1033,34 @@ pub(crate) struct Plain {
     pub check: bool,
 }
 
+impl Plain {
+    /// The [`Plain`] state of [`Tracer::start_plain`], without the tracer:
+    /// a driver that takes plain steps can build that tracer only when it
+    /// hands the lane back, as `start_plain` and then
+    /// [`Tracer::set_plain`].
+    #[inline(always)]
+    pub(crate) fn start(t_start: f32, t_end: f32, params: &MarchParams) -> Plain {
+        Plain {
+            t: t_start,
+            prev: (f32::NAN, f32::NAN),
+            pp: (f32::NAN, f32::NAN),
+            steps: 1,
+            t_end,
+            omega: if params.mode == MarchMode::Relaxed { RELAXATION } else { 1.0 },
+            step: 0.0,
+            check: true,
+        }
+    }
+
+    /// Equality bit for bit (NaN equal to NaN).
+    fn same(&self, o: &Plain) -> bool {
+        let b = |x: f32| x.to_bits();
+        (b(self.t), b(self.prev.0), b(self.prev.1), b(self.pp.0), b(self.pp.1), self.steps, b(self.t_end))
+            == (b(o.t), b(o.prev.0), b(o.prev.1), b(o.pp.0), b(o.pp.1), o.steps, b(o.t_end))
+            && (b(self.omega), b(self.step), self.check) == (b(o.omega), b(o.step), o.check)
+    }
+}
+
 /// The plain step that the value `d` at `s.t` makes from [`Plain`] `s`,
 /// and whether it is one; `eps` is `ε(s.t)` and `relaxed` whether the
 /// march is [`MarchMode::Relaxed`]. The same comparisons, with the same
@@ -1110,6 +1138,7 @@ impl Tracer {
         let (mut tracer, _) = Tracer::start(box_in, t_start, t_end);
         tracer.begin_outside(params);
         let plain = tracer.plain().expect("marching outside");
+        debug_assert!(plain.same(&Plain::start(t_start, t_end, params)));
         (tracer, plain)
     }
 
@@ -1500,7 +1529,9 @@ impl Refiner {
                     };
                     return self.bracket_next();
                 }
-                if f >= *fa {
+                // No fall (or NaN, which would stop `secant_next`'s clamp):
+                // the closest point found is kept.
+                if f >= *fa || f.is_nan() {
                     return Step::Done(*ta);
                 }
                 // Where the field fell along the ray as the slope predicted,
@@ -1534,6 +1565,122 @@ impl Refiner {
                 self.bracket_next()
             }
         }
+    }
+}
+
+/// Eight [`Refiner`]s in their secant phase, structure of arrays, for a
+/// SIMD driver: [`SecantLanes::feed`] is the `Secant` arm of
+/// [`Refiner::feed`] (with [`Refiner`]'s `secant_next`) lane by lane, with
+/// the same arithmetic in the same order and selects for branches, so the
+/// lanes ask for the points and end at the `t` of the scalar refiner bit
+/// for bit. A lane whose value is below zero, which starts the bracket
+/// phase, is left as it was for the driver to hand to its scalar refiner
+/// ([`SecantLanes::get`]).
+#[derive(Clone, Copy, Debug, Default)]
+pub(crate) struct SecantLanes {
+    tp: [f32; 8],
+    fp: [f32; 8],
+    ta: [f32; 8],
+    fa: [f32; 8],
+    stretch: [f32; 8],
+    tol: [f32; 8],
+    iter: [u32; 8],
+    tn: [f32; 8],
+    s: [f32; 8],
+    slope: [f32; 8],
+}
+
+impl SecantLanes {
+    /// Puts refiner `r`, in its secant phase, in lane `l`; false (and
+    /// nothing changed) for a refiner in its bracket phase.
+    #[inline(always)]
+    pub(crate) fn set(&mut self, l: usize, r: &Refiner) -> bool {
+        let Refiner::Secant { tp, fp, ta, fa, stretch, tol, iter, tn, s, slope } = *r else {
+            return false;
+        };
+        (self.tp[l], self.fp[l], self.ta[l], self.fa[l], self.stretch[l]) = (tp, fp, ta, fa, stretch);
+        (self.tol[l], self.iter[l], self.tn[l], self.s[l], self.slope[l]) = (tol, iter, tn, s, slope);
+        true
+    }
+
+    /// The refiner of lane `l`.
+    pub(crate) fn get(&self, l: usize) -> Refiner {
+        Refiner::Secant {
+            tp: self.tp[l],
+            fp: self.fp[l],
+            ta: self.ta[l],
+            fa: self.fa[l],
+            stretch: self.stretch[l],
+            tol: self.tol[l],
+            iter: self.iter[l],
+            tn: self.tn[l],
+            s: self.s[l],
+            slope: self.slope[l],
+        }
+    }
+
+    /// The point lane `l` asks for next (`Step::Eval`).
+    #[inline(always)]
+    pub(crate) fn next_t(&self, l: usize) -> f32 {
+        self.tn[l]
+    }
+
+    /// The refined `t` of a lane that is done.
+    #[inline(always)]
+    pub(crate) fn done_t(&self, l: usize) -> f32 {
+        self.ta[l]
+    }
+
+    /// Feeds the lanes of `lanes` the values `f` at the points they asked
+    /// for. Returns `(go, done)`: the lanes that ask for another point
+    /// (at [`SecantLanes::next_t`]) and those whose refinement is done (at
+    /// [`SecantLanes::done_t`]); the other lanes of `lanes` are unchanged
+    /// and go to their scalar refiners.
+    #[inline(always)]
+    pub(crate) fn feed(&mut self, lanes: u8, f: &[f32; 8]) -> (u8, u8) {
+        let (mut go, mut done) = ([0u32; 8], [0u32; 8]);
+        for l in 0..8 {
+            let on = (lanes >> l) & 1 != 0;
+            let f = f[l];
+            let (tp, fp, ta, fa) = (self.tp[l], self.fp[l], self.ta[l], self.fa[l]);
+            let (stretch, tol, iter, tn, s, slope) =
+                (self.stretch[l], self.tol[l], self.iter[l], self.tn[l], self.s[l], self.slope[l]);
+            // `Refiner::feed`: below zero is not for these lanes; no fall
+            // (or NaN) ends the refinement where it was.
+            let scalar = f < 0.0;
+            let stays = (f >= fa) | f.is_nan();
+            let predicted = -slope * s;
+            let linear = (slope < 0.0) & (((fa - f) - predicted).abs() <= 0.1 * predicted);
+            let stretch2 = if linear { (4.0 * stretch).min(1e4) } else { MAX_SECANT_STRETCH };
+            let (tp2, fp2, ta2, fa2) = (ta, fa, tn, f);
+            // `secant_next` from there.
+            let capped = (iter >= MAX_SECANT_STEPS) | (fa2 == 0.0);
+            let slope2 = (fa2 - fp2) / (ta2 - tp2);
+            let step = if slope2 < 0.0 { -fa2 / slope2 } else { fa2 };
+            // `f32::clamp(fa2, stretch2·fa2)`, without its assertion
+            // (fa2 >= 0 here, so the bounds are in order).
+            let hi = stretch2 * fa2;
+            let mut s2 = if step < fa2 { fa2 } else { step };
+            s2 = if s2 > hi { hi } else { s2 };
+            let short = s2 < tol;
+            let moved = on & !scalar & !stays;
+            let asks = moved & !capped & !short;
+            // Lanes that moved take the new samples; `slope` and `s` are
+            // set unless the step cap ended it first, as in `secant_next`.
+            let sloped = moved & !capped;
+            self.tp[l] = if moved { tp2 } else { tp };
+            self.fp[l] = if moved { fp2 } else { fp };
+            self.ta[l] = if moved { ta2 } else { ta };
+            self.fa[l] = if moved { fa2 } else { fa };
+            self.stretch[l] = if moved { stretch2 } else { stretch };
+            self.slope[l] = if sloped { slope2 } else { slope };
+            self.s[l] = if sloped { s2 } else { s };
+            self.tn[l] = if asks { ta2 + s2 } else { tn };
+            self.iter[l] = iter + asks as u32;
+            go[l] = (asks as u32) << l;
+            done[l] = ((on & !scalar & (stays | capped | short)) as u32) << l;
+        }
+        (go.iter().fold(0, |a, &b| a | b) as u8, done.iter().fold(0, |a, &b| a | b) as u8)
     }
 }
 
@@ -1650,6 +1797,87 @@ mod tests {
     /// tracer's points and ends in its result, on random plain states of
     /// Hart and relaxed marching (rejected relaxed steps, values at and
     /// around ε, negative values, the first value).
+    #[test]
+    fn secant_lanes_refine_as_the_refiner() {
+        use crate::test_rng::Rng;
+        let mut rng = Rng(17);
+        let (mut ended, mut handed_back, mut asked) = (0, 0, 0);
+        for _ in 0..4000 {
+            // Eight refiners from random hits, each fed until done, the
+            // lanes beside the scalar refiners.
+            let mut scalar = Vec::new();
+            let mut lanes = SecantLanes::default();
+            let mut on = 0u8;
+            let mut surfaces = [0.0f32; 8];
+            for (l, surface) in surfaces.iter_mut().enumerate() {
+                let t = rng.f(0.5, 50.0);
+                let d = rng.f(0.0, 2e-3);
+                let prev = if rng.f(0.0, 1.0) < 0.2 {
+                    (f32::NAN, f32::NAN)
+                } else {
+                    (t - rng.f(0.0, 0.1), d + rng.f(-1e-3, 0.1))
+                };
+                *surface = t + d * rng.f(0.5, 3.0);
+                let (r, step) = Refiner::start(prev, (t, d));
+                if let Step::Eval(x) = step {
+                    assert!(lanes.set(l, &r));
+                    assert_eq!(lanes.next_t(l).to_bits(), x.to_bits());
+                    on |= 1 << l;
+                }
+                scalar.push(r);
+            }
+            while on != 0 {
+                let mut f = [0.0f32; 8];
+                for (l, v) in f.iter_mut().enumerate() {
+                    // A field that falls to the surface, bent or noisy now
+                    // and then, sometimes NaN.
+                    let x = lanes.next_t(l) - surfaces[l];
+                    *v = match rng.f(0.0, 1.0) {
+                        u if u < 0.02 => f32::NAN,
+                        u if u < 0.3 => -x * rng.f(0.5, 1.5),
+                        _ => -x,
+                    };
+                }
+                let (go, done) = lanes.feed(on, &f);
+                assert_eq!(go & done, 0);
+                for l in 0..8 {
+                    if on & (1 << l) == 0 {
+                        continue;
+                    }
+                    let before = scalar[l];
+                    match scalar[l].feed(f[l]) {
+                        Step::Eval(x) if matches!(scalar[l], Refiner::Secant { .. }) => {
+                            assert!(go & (1 << l) != 0, "lane {l}: {before:?} fed {}", f[l]);
+                            assert_eq!(lanes.next_t(l).to_bits(), x.to_bits());
+                            assert_eq!(format!("{:?}", lanes.get(l)), format!("{:?}", scalar[l]));
+                            asked += 1;
+                        }
+                        Step::Done(t) if done & (1 << l) != 0 => {
+                            assert_eq!(lanes.done_t(l).to_bits(), t.to_bits(), "lane {l}: {before:?} fed {}", f[l]);
+                            on &= !(1 << l);
+                            ended += 1;
+                        }
+                        other => {
+                            // The bracket phase (or a NaN): the lane is
+                            // handed back unchanged.
+                            assert!((go | done) & (1 << l) == 0, "lane {l}: {before:?} fed {}: {other:?}", f[l]);
+                            assert!(f[l] < 0.0);
+                            assert_eq!(format!("{:?}", lanes.get(l)), format!("{before:?}"));
+                            on &= !(1 << l);
+                            handed_back += 1;
+                        }
+                    }
+                }
+            }
+        }
+        assert!(ended > 5000 && handed_back > 1000 && asked > 5000, "{ended} {handed_back} {asked}");
+        // A NaN from the field ends the refinement at the last point
+        // (it used to reach `f32::clamp` and panic).
+        let (mut r, step) = Refiner::start((0.9, 0.1), (1.0, 1e-3));
+        assert!(matches!(step, Step::Eval(_)));
+        assert!(matches!(r.feed(f32::NAN), Step::Done(t) if t == 1.0));
+    }
+
     #[test]
     fn plain_refines_is_the_tracers_decision() {
         use crate::test_rng::Rng;

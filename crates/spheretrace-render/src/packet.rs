@@ -62,8 +62,8 @@ use crate::camera::{Footprint, Ray, RayGenerator};
 use crate::cull::{self, ChildLanes, RayLanes, SegmentLanes};
 use crate::march::Field;
 use crate::march::{
-    plain_refines, plain_step, ChildBound, March, MarchParams, Next, Outcome, Plain, PreparedField, Refiner, Step,
-    Tracer,
+    plain_refines, plain_step, ChildBound, March, MarchParams, Next, Outcome, Plain, PreparedField, Refiner,
+    SecantLanes, Step, Tracer,
 };
 use crate::scene::{Epsilon, MarchMode};
 use crate::shade::{plane_keeps_lit, soft_shadow_start, ShadowRay, SoftShadow, SoftShadowLanes};
@@ -934,7 +934,11 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
     // take here in SIMD from the `Plain` state in `st`; the other cases go
     // back to the tracer (see `Plain`).
     let mut lane_ray = [NONE; LANES];
+    // Each lane's tracer, built only when the lane goes back to it (the
+    // lanes of `built`): until then it is `Tracer::start_plain`'s, whose
+    // plain state is in `st`.
     let mut tracers = [Tracer::start(0.0, 0.0, 0.0).0; LANES];
+    let mut built = 0u8;
     let mut st = PlainLanes::default();
     let mut plain = 0u8;
     // Lanes at their first value whose origin may be inside a solid.
@@ -947,6 +951,10 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
     // (the tracer's own refinement, driven here).
     let mut refining = 0u8;
     let mut refiners = [Refiner::start((0.0, 0.0), (0.0, 0.0)).0; LANES];
+    // Lanes refining in the secant phase, in SIMD: nearly every hit, from
+    // its start to its end.
+    let mut secant = 0u8;
+    let mut secants = SecantLanes::default();
     let mut hits = std::mem::take(&mut pt.hits);
     hits.clear();
     // A lane's ray is done with march `m`; `w` is the deciding child at
@@ -956,6 +964,9 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
         ($l:expr, $m:expr, $w:expr) => {{
             let (l, mut m, w): (usize, March, u32) = ($l, $m, $w);
             let r = lane_ray[l];
+            if built & (1 << l) == 0 {
+                debug_assert!(!m.started_inside);
+            }
             if m.is_hit() && culling {
                 if m.t.to_bits() == st.t[l].to_bits() {
                     m.winner = w;
@@ -966,6 +977,7 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
             out[r as usize] = m;
             live &= !(1 << l);
             refining &= !(1 << l);
+            secant &= !(1 << l);
             lane_ray[l] = NONE;
             free_lane(pt, l);
         }};
@@ -977,9 +989,8 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
             let (box_in, t_start, t_end) = pt.segments[r as usize];
             // Plain steps from the first value on; a negative first value
             // at the origin goes back to `Tracer::start`.
-            let (tr, s) = Tracer::start_plain(box_in, t_start, t_end, &params_of(r as usize));
-            tracers[l] = tr;
-            st.set(l, &s);
+            st.set(l, &Plain::start(t_start, t_end, &params_of(r as usize)));
+            built &= !(1 << l);
             if OWN_FOOTPRINT {
                 lane_footprints[l] = footprints[r as usize];
             }
@@ -1003,19 +1014,49 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
         } else {
             0
         };
+        // The secant steps of the refinements under way.
+        let (ask, ended) = if secant & live != 0 { secants.feed(secant & live, &best) } else { (0, 0) };
+        if ask != 0 {
+            for l in 0..LANES {
+                st.t[l] = if ask & (1 << l) != 0 { secants.next_t(l) } else { st.t[l] };
+            }
+        }
         // The rest, one lane at a time.
-        let mut rest = live & !stepped;
+        let mut rest = live & !stepped & !ask;
         let firsts = std::mem::take(&mut first);
         while rest != 0 {
             let l = rest.trailing_zeros() as usize;
             rest &= rest - 1;
             let bit = 1u8 << l;
             // The refinement of a hit that a plain step found, without the
-            // tracer's state machine: the steps its `feed` would take.
+            // tracer's state machine: the steps its `feed` would take, in
+            // SIMD above (`secant`) or here.
+            if secant & bit != 0 {
+                let inside = built & bit != 0 && tracers[l].started_inside();
+                if ended & bit != 0 {
+                    finish!(l, hit_march(secants.done_t(l), st.steps[l], inside), winners[l]);
+                } else {
+                    // Inside a solid: the bracket phase, here.
+                    secant &= !bit;
+                    refiners[l] = secants.get(l);
+                    match refiners[l].feed(best[l]) {
+                        Step::Eval(t) => {
+                            st.t[l] = t;
+                            refining |= bit;
+                        }
+                        Step::Done(t) => finish!(l, hit_march(t, st.steps[l], inside), winners[l]),
+                    }
+                }
+                continue;
+            }
             if refining & bit != 0 {
                 match refiners[l].feed(best[l]) {
                     Step::Eval(t) => st.t[l] = t,
-                    Step::Done(t) => finish!(l, hit_march(t, st.steps[l], &tracers[l]), winners[l]),
+                    Step::Done(t) => finish!(
+                        l,
+                        hit_march(t, st.steps[l], built & bit != 0 && tracers[l].started_inside()),
+                        winners[l]
+                    ),
                 }
                 continue;
             }
@@ -1026,10 +1067,19 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
                     let (refiner, step) = Refiner::start(s.prev, (s.t, best[l]));
                     match step {
                         Step::Eval(t) => {
-                            (refiners[l], st.t[l]) = (refiner, t);
-                            refining |= bit;
+                            st.t[l] = t;
+                            if secants.set(l, &refiner) {
+                                secant |= bit;
+                            } else {
+                                refiners[l] = refiner;
+                                refining |= bit;
+                            }
                         }
-                        Step::Done(t) => finish!(l, hit_march(t, s.steps, &tracers[l]), winners[l]),
+                        Step::Done(t) => finish!(
+                            l,
+                            hit_march(t, s.steps, built & bit != 0 && tracers[l].started_inside()),
+                            winners[l]
+                        ),
                     }
                     continue;
                 }
@@ -1038,9 +1088,16 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
                 // Inside a solid at the origin: `Tracer::start`'s march.
                 let (box_in, t_start, t_end) = pt.segments[lane_ray[l] as usize];
                 tracers[l] = Tracer::start(box_in, t_start, t_end).0;
+                built |= bit;
                 plain &= !(1 << l);
             }
             if plain & (1 << l) != 0 {
+                if built & bit == 0 {
+                    let r = lane_ray[l] as usize;
+                    let (box_in, t_start, t_end) = pt.segments[r];
+                    tracers[l] = Tracer::start_plain(box_in, t_start, t_end, &params_of(r)).0;
+                    built |= bit;
+                }
                 tracers[l].set_plain(&st.get(l));
                 plain &= !(1 << l);
             }
@@ -1082,10 +1139,10 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
 }
 
 /// The march of a hit refined to `t` after `steps` steps, as the lane's
-/// tracer would end it.
+/// tracer would end it (`started_inside` being the tracer's).
 #[inline(always)]
-fn hit_march(t: f32, steps: u32, tracer: &Tracer) -> March {
-    March { outcome: Outcome::Hit, t, steps, started_inside: tracer.started_inside(), winner: NONE }
+fn hit_march(t: f32, steps: u32, started_inside: bool) -> March {
+    March { outcome: Outcome::Hit, t, steps, started_inside, winner: NONE }
 }
 
 /// The [`Plain`] states of the eight lanes, structure of arrays; `t` is
