@@ -54,7 +54,9 @@ pub struct RenderOptions {
     /// Supersampling: `spp × spp` stratified samples per pixel (1: one ray
     /// through the pixel centre).
     pub spp: u32,
-    /// Worker threads; `None` uses all cores. The image does not depend on it.
+    /// Worker threads; `None` uses all cores (rayon's global pool, or the
+    /// pool the call is made from). A pool of `Some(n)` threads is made
+    /// once and kept for later renders. The image does not depend on it.
     pub threads: Option<usize>,
     /// Supersample only pixels on edges (depth, normal or material
     /// discontinuities) when `spp > 1`.
@@ -178,14 +180,37 @@ fn run(
 
     match opts.threads {
         None => Ok(job.run(progress)),
-        Some(n) => {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(n)
-                .build()
-                .map_err(|e| RenderError::Threads(e.to_string()))?;
-            Ok(pool.install(|| job.run(progress)))
-        }
+        Some(n) => Ok(thread_pool(n)?.install(|| job.run(progress))),
     }
+}
+
+/// A pool of `n` worker threads, kept for the renders that ask for `n`
+/// again: a fresh pool a render cost thread starts and cold threads on
+/// every frame (the last few sizes asked for are kept, their threads
+/// asleep between renders).
+fn thread_pool(n: usize) -> Result<std::sync::Arc<rayon::ThreadPool>, RenderError> {
+    use std::sync::{Arc, Mutex};
+    const KEPT: usize = 4;
+    static POOLS: Mutex<Vec<(usize, Arc<rayon::ThreadPool>)>> = Mutex::new(Vec::new());
+    let mut pools = POOLS.lock().unwrap_or_else(|e| e.into_inner());
+    if let Some(k) = pools.iter().position(|(m, _)| *m == n) {
+        // Most recently used last.
+        let entry = pools.remove(k);
+        let pool = entry.1.clone();
+        pools.push(entry);
+        return Ok(pool);
+    }
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(n)
+        .thread_name(|i| format!("spheretrace-{i}"))
+        .build()
+        .map_err(|e| RenderError::Threads(e.to_string()))?;
+    let pool = Arc::new(pool);
+    if pools.len() == KEPT {
+        pools.remove(0);
+    }
+    pools.push((n, pool.clone()));
+    Ok(pool)
 }
 
 fn check_options(opts: &RenderOptions) -> Result<(), RenderError> {
