@@ -875,6 +875,22 @@ impl MarchParams {
         GRAZING_FACTOR * self.near(t_end)
     }
 
+    /// [`MarchParams::near`] and [`MarchParams::pad`] of eight segment
+    /// ends at once, with the same arithmetic (so the same values).
+    #[inline(always)]
+    pub(crate) fn near_and_pad_lanes(&self, t_end: &[f32; 8]) -> ([f32; 8], [f32; 8]) {
+        let (mut near, mut pad) = ([0.0; 8], [0.0; 8]);
+        for l in 0..8 {
+            let eps = match self.epsilon {
+                Epsilon::Absolute(e) => e,
+                Epsilon::PixelFootprint { factor, min } => (factor * self.footprint.at(t_end[l])).max(min),
+            };
+            near[l] = eps.min(1e6);
+            pad[l] = GRAZING_FACTOR * near[l];
+        }
+        (near, pad)
+    }
+
     /// The widest ε on a ray's segment ending at `t_end` (ε grows with
     /// `t`): an object that an interval bound keeps at least this far from
     /// the whole segment can be neither hit nor found by the

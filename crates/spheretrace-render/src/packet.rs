@@ -743,21 +743,24 @@ fn shadow_starts(data: &PreparedField, rays: &[(ShadowRay, f32)], improved: bool
 }
 
 /// [`MarchParams::segment`] of the first `n` rays of `lanes`, with
-/// `Aabb::ray_interval`'s operations, so the same segments bit for bit.
+/// `Aabb::ray_interval`'s operations, so the same segments bit for bit:
+/// `(box_in, t_start, t_end)` in each lane, and the lanes that have one
+/// (the others' values are meaningless).
 #[inline(always)]
-fn segments_lanes(bounds: &Aabb, params: &MarchParams, lanes: &RayLanes, n: usize) -> [Option<(f32, f32, f32)>; LANES] {
-    let mut out = [None; LANES];
+fn segments_lanes(bounds: &Aabb, params: &MarchParams, lanes: &RayLanes, n: usize) -> (Lanes, Lanes, Lanes, u8) {
+    let (mut t_start, mut t_end) = ([0.0; LANES], [0.0; LANES]);
     if bounds.is_empty() || params.max_steps == 0 {
-        return out;
+        return ([0.0; LANES], t_start, t_end, 0);
     }
     let (near, far, ok) = lanes.slabs(bounds.min.to_array(), bounds.max.to_array(), None);
-    for (l, out) in out.iter_mut().enumerate().take(n) {
-        let (t_start, t_end) = (near[l].max(params.t_min), far[l].min(params.max_distance));
-        if ok[l] != 0 && near[l] <= far[l] && t_start <= t_end {
-            *out = Some((near[l], t_start, t_end));
-        }
+    let mut bits = [0u32; LANES];
+    for l in 0..LANES {
+        (t_start[l], t_end[l]) = (near[l].max(params.t_min), far[l].min(params.max_distance));
+        let yes = (ok[l] != 0) & (near[l] <= far[l]) & (t_start[l] <= t_end[l]);
+        bits[l] = (yes as u32) << l;
     }
-    out
+    let live = bits.iter().fold(0, |a, &b| a | b) as u8 & (u8::MAX >> (LANES - n));
+    (near, t_start, t_end, live)
 }
 
 /// Slab tests of the rays in a [`RayLanes`] (the shadow set-up's and the
@@ -868,17 +871,23 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
         let r0 = c0 * LANES;
         let lanes = RayLanes::new(chunk.len(), |l| &chunk[l]);
         let mut seg = SegmentLanes::default();
-        let mut live = 0u8;
-        for (l, s) in segments_lanes(&data.bounds, params, &lanes, chunk.len()).iter().enumerate().take(chunk.len()) {
-            let Some((box_in, t_start, t_end)) = *s else {
-                pt.segments.push((0.0, 0.0, 0.0));
-                continue;
-            };
-            let p = params_of(r0 + l);
-            (seg.t0[l], seg.t1[l], seg.pad[l], seg.near[l]) = (t_start, t_end, p.pad(t_end), p.near(t_end));
-            pt.segments.push((box_in, t_start, t_end));
-            live |= 1 << l;
+        let (box_in, live);
+        (box_in, seg.t0, seg.t1, live) = segments_lanes(&data.bounds, params, &lanes, chunk.len());
+        if OWN_FOOTPRINT {
+            for l in 0..chunk.len() {
+                let p = params_of(r0 + l);
+                (seg.pad[l], seg.near[l]) = (p.pad(seg.t1[l]), p.near(seg.t1[l]));
+            }
+        } else {
+            (seg.near, seg.pad) = params.near_and_pad_lanes(&seg.t1);
         }
+        pt.segments.extend((0..chunk.len()).map(|l| {
+            if live & (1 << l) != 0 {
+                (box_in[l], seg.t0[l], seg.t1[l])
+            } else {
+                (0.0, 0.0, 0.0)
+            }
+        }));
         if culling {
             // Tile candidate k is lane k % 8 of group k / 8; each against
             // the chunk's rays at once.
@@ -1643,11 +1652,14 @@ mod tests {
                     })
                     .collect();
                 for chunk in rays.chunks(LANES) {
-                    let got = segments_lanes(bounds, &params, &RayLanes::new(chunk.len(), |l| &chunk[l]), chunk.len());
+                    let (box_in, t0, t1, live) =
+                        segments_lanes(bounds, &params, &RayLanes::new(chunk.len(), |l| &chunk[l]), chunk.len());
+                    assert_eq!((live as u32) >> chunk.len(), 0);
                     for (l, ray) in chunk.iter().enumerate() {
+                        let got = (live & (1 << l) != 0).then_some((box_in[l], t0[l], t1[l]));
                         let bits = |s: Option<(f32, f32, f32)>| s.map(|(a, b, c)| [a, b, c].map(f32::to_bits));
-                        assert_eq!(bits(got[l]), bits(params.segment(bounds, ray)), "box {b}, {ray:?}, {params:?}");
-                        some += got[l].is_some() as u32;
+                        assert_eq!(bits(got), bits(params.segment(bounds, ray)), "box {b}, {ray:?}, {params:?}");
+                        some += got.is_some() as u32;
                     }
                 }
             }
