@@ -888,9 +888,35 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
                 (0.0, 0.0, 0.0)
             }
         }));
+        if culling && words == 1 {
+            // (Most tiles: at most 64 candidates, one word a ray.) Tile
+            // candidate k is lane k % 8 of group k / 8; each against the
+            // chunk's rays at once. A ray whose segment meets no object
+            // misses without an evaluation, as in `march`.
+            let mut m = [0u64; LANES];
+            let mut meets = 0u8;
+            for (g, group) in pt.tile_groups.iter().enumerate() {
+                let mut used = group.used();
+                while used != 0 {
+                    let k = used.trailing_zeros() as usize;
+                    used &= used - 1;
+                    let bits = group.rays_meeting(k, &data.children, &lanes, &seg, live, |l| &chunk[l]);
+                    meets |= bits;
+                    for (l, m) in m.iter_mut().enumerate() {
+                        *m |= (((bits >> l) & 1) as u64) << (g * 8 + k);
+                    }
+                }
+            }
+            pt.masks[r0..r0 + chunk.len()].copy_from_slice(&m[..chunk.len()]);
+            needed[0] |= m.iter().fold(0, |a, &b| a | b);
+            while meets != 0 {
+                pt.queue.push((r0 + meets.trailing_zeros() as usize) as u32);
+                meets &= meets - 1;
+            }
+            continue;
+        }
         if culling {
-            // Tile candidate k is lane k % 8 of group k / 8; each against
-            // the chunk's rays at once.
+            // The same, with several words a ray.
             for (g, group) in pt.tile_groups.iter().enumerate() {
                 let mut used = group.used();
                 while used != 0 {
