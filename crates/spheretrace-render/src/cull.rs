@@ -205,8 +205,13 @@ impl RayLanes {
             for a in 0..3 {
                 s.o[a][l] = ray.origin[a];
                 s.d[a][l] = ray.dir[a];
-                s.inv[a][l] = 1.0 / ray.dir[a];
-                s.flat[a][l] = ((ray.dir[a] == 0.0) as u32).wrapping_neg();
+            }
+        }
+        // (In lanes, once the directions are.)
+        for a in 0..3 {
+            for l in 0..WIDTH {
+                s.inv[a][l] = 1.0 / s.d[a][l];
+                s.flat[a][l] = ((s.d[a][l] == 0.0) as u32).wrapping_neg();
             }
         }
         s

@@ -902,8 +902,9 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
                     used &= used - 1;
                     let bits = group.rays_meeting(k, &data.children, &lanes, &seg, live, |l| &chunk[l]);
                     meets |= bits;
+                    let bit = 1u64 << (g * 8 + k);
                     for (l, m) in m.iter_mut().enumerate() {
-                        *m |= (((bits >> l) & 1) as u64) << (g * 8 + k);
+                        *m |= if bits & (1 << l) != 0 { bit } else { 0 };
                     }
                 }
             }
