@@ -145,6 +145,49 @@ impl RayGenerator {
         }
     }
 
+    /// The rays through `(i + fx, y)` for the columns `i` of `xs`,
+    /// appended to `out`: [`RayGenerator::ray`] of each, bit for bit (the
+    /// same operations in the same order), eight at a time.
+    pub fn rays_row(&self, xs: std::ops::Range<u32>, fx: f32, y: f32, out: &mut Vec<Ray>) {
+        let v = (1.0 - 2.0 * y / self.height) * self.half_height;
+        let vu = v * self.up;
+        let mut i = xs.start;
+        while i < xs.end {
+            let n = (xs.end - i).min(8) as usize;
+            let (mut p, mut d) = ([[0.0f32; 8]; 3], [[0.0f32; 8]; 3]);
+            let mut u = [0.0f32; 8];
+            for (l, u) in u.iter_mut().enumerate() {
+                let x = (i + l as u32) as f32 + fx;
+                *u = (2.0 * x / self.width - 1.0) * self.aspect * self.half_height;
+            }
+            if self.orthographic {
+                for a in 0..3 {
+                    for l in 0..8 {
+                        p[a][l] = (self.eye[a] + u[l] * self.right[a]) + vu[a];
+                    }
+                }
+                out.extend((0..n).map(|l| Ray { origin: Vec3::new(p[0][l], p[1][l], p[2][l]), dir: self.forward }));
+            } else {
+                for a in 0..3 {
+                    for l in 0..8 {
+                        d[a][l] = (self.forward[a] + u[l] * self.right[a]) + vu[a];
+                    }
+                }
+                let mut r = [0.0f32; 8];
+                for l in 0..8 {
+                    r[l] = 1.0 / ((d[0][l] * d[0][l]) + (d[1][l] * d[1][l]) + (d[2][l] * d[2][l])).sqrt();
+                }
+                for a in 0..3 {
+                    for l in 0..8 {
+                        d[a][l] *= r[l];
+                    }
+                }
+                out.extend((0..n).map(|l| Ray { origin: self.eye, dir: Vec3::new(d[0][l], d[1][l], d[2][l]) }));
+            }
+            i += n as u32;
+        }
+    }
+
     /// Whether rays are parallel (an orthographic camera).
     pub fn is_orthographic(&self) -> bool {
         self.orthographic
@@ -213,6 +256,33 @@ impl Footprint {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `rays_row` gives `ray`'s rays bit for bit, for both projections.
+    #[test]
+    fn rays_row_is_ray() {
+        let cams = [
+            Camera { eye: Vec3::new(0.3, 1.7, 5.0), target: Vec3::new(-0.2, 0.4, 0.1), ..Camera::default() },
+            Camera {
+                eye: Vec3::new(-2.0, 0.5, -3.0),
+                target: Vec3::ZERO,
+                up: Vec3::new(0.1, 1.0, 0.2),
+                projection: Projection::Orthographic { height: 3.3 },
+            },
+        ];
+        for cam in &cams {
+            let g = RayGenerator::new(cam, 101, 37).unwrap();
+            for (y, fx) in [(0.5, 0.5), (17.25, 0.125), (36.5, 0.875)] {
+                let mut got = Vec::new();
+                g.rays_row(3..100, fx, y, &mut got);
+                assert_eq!(got.len(), 97);
+                for (k, r) in got.iter().enumerate() {
+                    let want = g.ray((3 + k) as f32 + fx, y);
+                    let bits = |r: &Ray| (r.origin.to_array().map(f32::to_bits), r.dir.to_array().map(f32::to_bits));
+                    assert_eq!(bits(r), bits(&want), "{cam:?} column {} row {y}", 3 + k);
+                }
+            }
+        }
+    }
 
     fn cam(projection: Projection) -> Camera {
         Camera { eye: Vec3::new(0.0, 0.0, 5.0), target: Vec3::ZERO, up: Vec3::Y, projection }

@@ -512,7 +512,7 @@ impl Job<'_> {
                     let shade = shaded && !self.geometry;
                     rays.clear();
                     for j in y0..y1 {
-                        rays.extend((x0..x1).map(|i| self.camera.ray(i as f32 + fx, j as f32 + fy)));
+                        self.camera.rays_row(x0..x1, fx, j as f32 + fy, rays);
                     }
                     tracer.trace(rays, &params, marches);
                     packet_normals(shader, tracer, rays, marches, normals);
