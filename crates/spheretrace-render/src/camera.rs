@@ -148,6 +148,7 @@ impl RayGenerator {
     /// The rays through `(i + fx, y)` for the columns `i` of `xs`,
     /// appended to `out`: [`RayGenerator::ray`] of each, bit for bit (the
     /// same operations in the same order), eight at a time.
+    #[allow(clippy::needless_range_loop)] // lane loops, as elsewhere
     pub fn rays_row(&self, xs: std::ops::Range<u32>, fx: f32, y: f32, out: &mut Vec<Ray>) {
         let v = (1.0 - 2.0 * y / self.height) * self.half_height;
         let vu = v * self.up;
