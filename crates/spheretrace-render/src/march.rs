@@ -1641,24 +1641,24 @@ impl SecantLanes {
         self.tn[l]
     }
 
-    /// The refined `t` of a lane that is done.
-    #[inline(always)]
-    pub(crate) fn done_t(&self, l: usize) -> f32 {
-        self.ta[l]
-    }
-
     /// Feeds the lanes of `lanes` the values `f` at the points they asked
-    /// for. Returns `(go, done)`: the lanes that ask for another point
-    /// (at [`SecantLanes::next_t`]) and those whose refinement is done (at
-    /// [`SecantLanes::done_t`]); the other lanes of `lanes` are unchanged
-    /// and go to their scalar refiners.
+    /// for. Returns `(go, done, t)`: the lanes that ask for another point
+    /// (at [`SecantLanes::next_t`]), those whose refinement is done, and
+    /// the refined `t` of those. The other lanes of `lanes`, those fed a
+    /// value below zero, go to their scalar refiners, which the driver
+    /// must take ([`SecantLanes::get`]) before this call: it leaves their
+    /// state, as that of the lanes done, unspecified.
+    ///
+    /// Every lane's state is stored whole: x86 compilers turn a select
+    /// stored back where its other value was loaded into a masked store,
+    /// which AMD processors take slowly.
     #[inline(always)]
-    pub(crate) fn feed(&mut self, lanes: u8, f: &[f32; 8]) -> (u8, u8) {
-        let (mut go, mut done) = ([0u32; 8], [0u32; 8]);
+    pub(crate) fn feed(&mut self, lanes: u8, f: &[f32; 8]) -> (u8, u8, [f32; 8]) {
+        let (mut go, mut done, mut t_done) = ([0u32; 8], [0u32; 8], [0.0f32; 8]);
         for l in 0..8 {
             let on = (lanes >> l) & 1 != 0;
             let f = f[l];
-            let (tp, fp, ta, fa) = (self.tp[l], self.fp[l], self.ta[l], self.fa[l]);
+            let (ta, fa) = (self.ta[l], self.fa[l]);
             let (stretch, tol, iter, tn, s, slope) =
                 (self.stretch[l], self.tol[l], self.iter[l], self.tn[l], self.s[l], self.slope[l]);
             // `Refiner::feed`: below zero is not for these lanes; no fall
@@ -1681,22 +1681,16 @@ impl SecantLanes {
             let short = s2 < tol;
             let moved = on & !scalar & !stays;
             let asks = moved & !capped & !short;
-            // Lanes that moved take the new samples; `slope` and `s` are
-            // set unless the step cap ended it first, as in `secant_next`.
-            let sloped = moved & !capped;
-            self.tp[l] = if moved { tp2 } else { tp };
-            self.fp[l] = if moved { fp2 } else { fp };
-            self.ta[l] = if moved { ta2 } else { ta };
-            self.fa[l] = if moved { fa2 } else { fa };
-            self.stretch[l] = if moved { stretch2 } else { stretch };
-            self.slope[l] = if sloped { slope2 } else { slope };
-            self.s[l] = if sloped { s2 } else { s };
-            self.tn[l] = if asks { ta2 + s2 } else { tn };
-            self.iter[l] = iter + asks as u32;
+            // The state of the lanes that go on (what `feed` and then
+            // `secant_next` leave in the refiner), in every lane.
+            (self.tp[l], self.fp[l], self.ta[l], self.fa[l]) = (tp2, fp2, ta2, fa2);
+            (self.stretch[l], self.slope[l], self.s[l]) = (stretch2, slope2, s2);
+            (self.tn[l], self.iter[l]) = (ta2 + s2, iter + 1);
+            t_done[l] = if moved { ta2 } else { ta };
             go[l] = (asks as u32) << l;
             done[l] = ((on & !scalar & (stays | capped | short)) as u32) << l;
         }
-        (go.iter().fold(0, |a, &b| a | b) as u8, done.iter().fold(0, |a, &b| a | b) as u8)
+        (go.iter().fold(0, |a, &b| a | b) as u8, done.iter().fold(0, |a, &b| a | b) as u8, t_done)
     }
 }
 
@@ -1854,7 +1848,10 @@ mod tests {
                         _ => -x,
                     };
                 }
-                let (go, done) = lanes.feed(on, &f);
+                // The lanes fed a value below zero go back to their
+                // scalar refiners, taken before the feed.
+                let taken: Vec<String> = (0..8).map(|l| format!("{:?}", lanes.get(l))).collect();
+                let (go, done, t_done) = lanes.feed(on, &f);
                 assert_eq!(go & done, 0);
                 for l in 0..8 {
                     if on & (1 << l) == 0 {
@@ -1869,16 +1866,16 @@ mod tests {
                             asked += 1;
                         }
                         Step::Done(t) if done & (1 << l) != 0 => {
-                            assert_eq!(lanes.done_t(l).to_bits(), t.to_bits(), "lane {l}: {before:?} fed {}", f[l]);
+                            assert_eq!(t_done[l].to_bits(), t.to_bits(), "lane {l}: {before:?} fed {}", f[l]);
                             on &= !(1 << l);
                             ended += 1;
                         }
                         other => {
-                            // The bracket phase (or a NaN): the lane is
-                            // handed back unchanged.
+                            // The bracket phase: the lane goes back to the
+                            // refiner taken before the feed.
                             assert!((go | done) & (1 << l) == 0, "lane {l}: {before:?} fed {}: {other:?}", f[l]);
                             assert!(f[l] < 0.0);
-                            assert_eq!(format!("{:?}", lanes.get(l)), format!("{before:?}"));
+                            assert_eq!(taken[l], format!("{before:?}"));
                             on &= !(1 << l);
                             handed_back += 1;
                         }

@@ -802,8 +802,11 @@ impl RayLanes {
                 let y = (hi - o[a][l]) * inv[a][l];
                 let flat = self.flat[a][l] != 0;
                 ok[l] &= (!(lo > hi) & !(flat & ((o[a][l] < lo) | (o[a][l] > hi)))) as u32;
-                near[l] = if flat { near[l] } else { near[l].max(x.min(y)) };
-                far[l] = if flat { far[l] } else { far[l].min(x.max(y)) };
+                // (A flat axis leaves them alone: `max` with -inf and `min`
+                // with inf, which, unlike a select, is not made a masked
+                // store. They are never NaN.)
+                near[l] = near[l].max(if flat { f32::NEG_INFINITY } else { x.min(y) });
+                far[l] = far[l].min(if flat { f32::INFINITY } else { x.max(y) });
             }
         }
         (near, far, ok)
@@ -1051,7 +1054,18 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
             0
         };
         // The secant steps of the refinements under way.
-        let (ask, ended) = if secant & live != 0 { secants.feed(secant & live, &best) } else { (0, 0) };
+        let (ask, ended, t_ended) = if secant & live != 0 {
+            // The lanes inside a solid go on in their scalar refiners
+            // (the bracket phase), taken before the feed.
+            for l in 0..LANES {
+                if secant & (1 << l) != 0 && best[l] < 0.0 {
+                    refiners[l] = secants.get(l);
+                }
+            }
+            secants.feed(secant & live, &best)
+        } else {
+            (0, 0, [0.0; LANES])
+        };
         if ask != 0 {
             for l in 0..LANES {
                 st.t[l] = if ask & (1 << l) != 0 { secants.next_t(l) } else { st.t[l] };
@@ -1070,11 +1084,10 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
             if secant & bit != 0 {
                 let inside = built & bit != 0 && tracers[l].started_inside();
                 if ended & bit != 0 {
-                    finish!(l, hit_march(secants.done_t(l), st.steps[l], inside), winners[l]);
+                    finish!(l, hit_march(t_ended[l], st.steps[l], inside), winners[l]);
                 } else {
                     // Inside a solid: the bracket phase, here.
                     secant &= !bit;
-                    refiners[l] = secants.get(l);
                     match refiners[l].feed(best[l]) {
                         Step::Eval(t) => {
                             st.t[l] = t;
@@ -1247,22 +1260,28 @@ impl PlainLanes {
     #[inline(always)]
     fn step_in<const RELAXED: bool>(&mut self, lanes: u8, d: &Lanes, eps: &Lanes, max_steps: u32) -> u8 {
         let mut bits = [0u32; LANES];
+        let mut new = *self;
         for l in 0..LANES {
             let (ok, n) = plain_step(&self.get(l), d[l], eps[l], max_steps, RELAXED);
             let yes = ((lanes >> l) & 1 != 0) & ok;
-            self.t[l] = if yes { n.t } else { self.t[l] };
-            self.prev_t[l] = if yes { n.prev.0 } else { self.prev_t[l] };
-            self.prev_d[l] = if yes { n.prev.1 } else { self.prev_d[l] };
-            self.pp_t[l] = if yes { n.pp.0 } else { self.pp_t[l] };
-            self.pp_d[l] = if yes { n.pp.1 } else { self.pp_d[l] };
-            self.steps[l] += yes as u32;
+            new.t[l] = if yes { n.t } else { self.t[l] };
+            new.prev_t[l] = if yes { n.prev.0 } else { self.prev_t[l] };
+            new.prev_d[l] = if yes { n.prev.1 } else { self.prev_d[l] };
+            new.pp_t[l] = if yes { n.pp.0 } else { self.pp_t[l] };
+            new.pp_d[l] = if yes { n.pp.1 } else { self.pp_d[l] };
+            new.steps[l] = self.steps[l] + yes as u32;
             if RELAXED {
-                self.omega[l] = if yes { n.omega } else { self.omega[l] };
-                self.step[l] = if yes { n.step } else { self.step[l] };
-                self.check[l] |= yes;
+                new.omega[l] = if yes { n.omega } else { self.omega[l] };
+                new.step[l] = if yes { n.step } else { self.step[l] };
+                new.check[l] = self.check[l] | yes;
             }
             bits[l] = (yes as u32) << l;
         }
+        // Whole lanes stored: x86 compilers turn a select stored back
+        // where its other value was loaded into a masked store, which AMD
+        // processors take slowly (and this fence keeps them from it).
+        std::sync::atomic::compiler_fence(std::sync::atomic::Ordering::SeqCst);
+        *self = new;
         bits.iter().fold(0, |a, &b| a | b) as u8
     }
 }

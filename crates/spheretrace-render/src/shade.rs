@@ -343,6 +343,7 @@ impl SoftShadowLanes {
     #[inline(always)]
     pub(crate) fn feed(&mut self, live: u8, h: &[f32; 8], improved: bool, vis: &mut [f32; 8]) -> u8 {
         let mut done = [0u32; 8];
+        let mut new = *self;
         for l in 0..8 {
             let on = (live >> l) & 1 != 0;
             let (t, h) = (self.t[l], h[l]);
@@ -360,15 +361,20 @@ impl SoftShadowLanes {
             }
             let dark = blocked | (res < 1e-3);
             let (t, steps) = (t + h, self.steps[l] + 1);
-            if on {
-                (self.res[l], self.ph[l], self.t[l], self.steps[l]) = (res, h, t, steps);
-            }
+            new.res[l] = if on { res } else { self.res[l] };
+            new.ph[l] = if on { h } else { self.ph[l] };
+            new.t[l] = if on { t } else { self.t[l] };
+            new.steps[l] = if on { steps } else { self.steps[l] };
             let end = (t > self.t1[l]) | (steps >= self.max_steps[l]);
             let c = res.clamp(0.0, 1.0);
             let lit = if improved { c * c * (3.0 - 2.0 * c) } else { c };
             vis[l] = if dark { 0.0 } else { lit };
             done[l] = ((on & (dark | end)) as u32) << l;
         }
+        // Whole lanes stored, as in the packet marcher's plain steps (no
+        // masked stores, which AMD processors take slowly).
+        std::sync::atomic::compiler_fence(std::sync::atomic::Ordering::SeqCst);
+        *self = new;
         done.iter().fold(0, |a, &b| a | b) as u8
     }
 }
