@@ -891,67 +891,55 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
                 (0.0, 0.0, 0.0)
             }
         }));
-        if culling && words == 1 {
-            // (Most tiles: at most 64 candidates, one word a ray.) Tile
-            // candidate k is lane k % 8 of group k / 8; each against the
-            // chunk's rays at once. A ray whose segment meets no object
-            // misses without an evaluation, as in `march`.
-            let mut m = [0u64; LANES];
-            let mut meets = 0u8;
-            for (g, group) in pt.tile_groups.iter().enumerate() {
-                let mut used = group.used();
-                while used != 0 {
-                    let k = used.trailing_zeros() as usize;
-                    used &= used - 1;
-                    let bits = group.rays_meeting(k, &data.children, &lanes, &seg, live, |l| &chunk[l]);
-                    meets |= bits;
-                    let bit = 1u64 << (g * 8 + k);
-                    for (l, m) in m.iter_mut().enumerate() {
-                        *m |= if bits & (1 << l) != 0 { bit } else { 0 };
-                    }
-                }
-            }
-            pt.masks[r0..r0 + chunk.len()].copy_from_slice(&m[..chunk.len()]);
-            needed[0] |= m.iter().fold(0, |a, &b| a | b);
-            while meets != 0 {
-                pt.queue.push((r0 + meets.trailing_zeros() as usize) as u32);
-                meets &= meets - 1;
-            }
+        if !culling {
+            pt.queue.extend((0..chunk.len()).filter(|&l| live & (1 << l) != 0).map(|l| (r0 + l) as u32));
             continue;
         }
-        if culling {
-            // The same, with several words a ray.
-            for (g, group) in pt.tile_groups.iter().enumerate() {
-                let mut used = group.used();
-                while used != 0 {
-                    let k = used.trailing_zeros() as usize;
-                    used &= used - 1;
-                    let mut bits = group.rays_meeting(k, &data.children, &lanes, &seg, live, |l| &chunk[l]);
-                    let (word, bit) = ((g * 8 + k) / 64, (g * 8 + k) % 64);
-                    while bits != 0 {
-                        let l = bits.trailing_zeros() as usize;
-                        bits &= bits - 1;
-                        pt.masks[(r0 + l) * words + word] |= 1 << bit;
-                    }
+        // Tile candidate k is lane k % 8 of group k / 8; each against the
+        // chunk's rays at once, the eight results of a group (byte k: the
+        // rays candidate k meets) turned into the rays' bits (byte l: the
+        // candidates ray l meets) by a bit transpose. A ray whose segment
+        // meets no object misses without an evaluation, as in `march`.
+        let mut meets = 0u8;
+        // (Most tiles: at most 64 candidates, one word a ray.)
+        let mut m = [0u64; LANES];
+        for (g, group) in pt.tile_groups.iter().enumerate() {
+            let mut used = group.used();
+            let mut rows = 0u64;
+            while used != 0 {
+                let k = used.trailing_zeros() as usize;
+                used &= used - 1;
+                let bits = group.rays_meeting(k, &data.children, &lanes, &seg, live, |l| &chunk[l]);
+                rows |= (bits as u64) << (8 * k);
+            }
+            if rows == 0 {
+                continue;
+            }
+            let cols = transpose_bits(rows);
+            let (word, shift) = (g / 8, 8 * (g % 8));
+            for (l, ml) in m.iter_mut().enumerate() {
+                let byte = (cols >> (8 * l)) & 0xFF;
+                meets |= ((byte != 0) as u8) << l;
+                if words == 1 {
+                    *ml |= byte << shift;
+                } else if l < chunk.len() {
+                    pt.masks[(r0 + l) * words + word] |= byte << shift;
                 }
             }
         }
-        let mut rest = live;
-        while rest != 0 {
-            let r = r0 + rest.trailing_zeros() as usize;
-            rest &= rest - 1;
-            if culling {
-                let m = &pt.masks[r * words..(r + 1) * words];
-                // A ray whose segment meets no object misses without an
-                // evaluation, as in `march`.
-                if m.iter().all(|&w| w == 0) {
-                    continue;
-                }
-                for (n, &w) in needed.iter_mut().zip(m.iter()) {
-                    *n |= w;
+        if words == 1 {
+            pt.masks[r0..r0 + chunk.len()].copy_from_slice(&m[..chunk.len()]);
+            needed[0] |= m.iter().fold(0, |a, &b| a | b);
+        } else {
+            for (w, n) in needed.iter_mut().enumerate() {
+                for l in 0..chunk.len() {
+                    *n |= pt.masks[(r0 + l) * words + w];
                 }
             }
-            pt.queue.push(r as u32);
+        }
+        while meets != 0 {
+            pt.queue.push((r0 + meets.trailing_zeros() as usize) as u32);
+            meets &= meets - 1;
         }
     }
     // Candidate k of the packet is tile candidate `slot[k]`.
@@ -1185,6 +1173,18 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
         }
     }
     pt.hits = hits;
+}
+
+/// The 8×8 bit matrix `x` (row `r` in byte `r`, column `c` in bit `c`)
+/// transposed: bit `c` of byte `r` goes to bit `r` of byte `c`.
+#[inline(always)]
+fn transpose_bits(mut x: u64) -> u64 {
+    let t = (x ^ (x >> 7)) & 0x00AA_00AA_00AA_00AA;
+    x ^= t ^ (t << 7);
+    let t = (x ^ (x >> 14)) & 0x0000_CCCC_0000_CCCC;
+    x ^= t ^ (t << 14);
+    let t = (x ^ (x >> 28)) & 0x0000_0000_F0F0_F0F0;
+    x ^ t ^ (t << 28)
 }
 
 /// The march of a hit refined to `t` after `steps` steps, as the lane's
@@ -1662,6 +1662,22 @@ mod tests {
     /// bit: rays with zero direction components, origins inside and
     /// outside, finite and unbounded boxes, `t_min` and `max_distance`
     /// cutting the box.
+    #[test]
+    fn transpose_bits_transposes() {
+        let mut rng = Rng(5);
+        for _ in 0..1000 {
+            let x = ((rng.f(0.0, 1.0) as f64 * 2f64.powi(32)) as u64) << 32
+                | (rng.f(0.0, 1.0) as f64 * 2f64.powi(32)) as u64;
+            let y = transpose_bits(x);
+            for r in 0..8 {
+                for c in 0..8 {
+                    assert_eq!((x >> (8 * r + c)) & 1, (y >> (8 * c + r)) & 1, "{x:#x}");
+                }
+            }
+        }
+        assert_eq!(transpose_bits(0xFF), 0x0101_0101_0101_0101);
+    }
+
     #[test]
     fn segments_lanes_are_march_params_segment() {
         let mut rng = Rng(5);
