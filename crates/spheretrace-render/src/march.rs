@@ -41,6 +41,7 @@
 use std::borrow::Cow;
 
 use glam::{Vec3, Vec3A};
+use rayon::prelude::*;
 use spheretrace_core::primitives::{Plane, Primitive};
 use spheretrace_core::program::{Evaluator, Program};
 use spheretrace_core::{Aabb, Material, Node, Shape};
@@ -264,9 +265,12 @@ impl PreparedField {
             root = shape;
         }
         root_materials.reverse();
+        // The children, their hierarchy and their programs, in parallel
+        // (in the caller's thread pool): a union of thousands of objects
+        // takes milliseconds to prepare.
         let children: Vec<Child> = match root.node() {
             Node::Union(v) if v.len() > 1 => v
-                .iter()
+                .par_iter()
                 .map(|c| {
                     let b = c.bounds();
                     Child {
@@ -283,14 +287,21 @@ impl PreparedField {
             _ => Vec::new(),
         };
         let boxes: Vec<(Vec3A, Vec3A)> = children.iter().map(|c| (c.min, c.max)).collect();
-        let bvh = (children.len() > BVH_MIN_CHILDREN).then(|| Bvh::build(&boxes));
-        let mut groups = Vec::new();
-        cull::group(&children, &(0..children.len() as u32).collect::<Vec<_>>(), &mut groups);
-        let programs = compile.then(|| {
-            let root = children.is_empty().then(|| Program::compile(shape));
-            let children: Vec<Program> = children.iter().map(|c| Program::compile(&c.shape)).collect();
-            Programs { root, children }
-        });
+        let ((bvh, groups), programs) = rayon::join(
+            || {
+                let bvh = (children.len() > BVH_MIN_CHILDREN).then(|| Bvh::build(&boxes));
+                let mut groups = Vec::new();
+                cull::group(&children, &(0..children.len() as u32).collect::<Vec<_>>(), &mut groups);
+                (bvh, groups)
+            },
+            || {
+                compile.then(|| {
+                    let root = children.is_empty().then(|| Program::compile(shape));
+                    let children: Vec<Program> = children.par_iter().map(|c| Program::compile(&c.shape)).collect();
+                    Programs { root, children }
+                })
+            },
+        );
         PreparedField {
             shape: shape.clone(),
             inv_lipschitz: inverse(shape.lipschitz()),

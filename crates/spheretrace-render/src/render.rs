@@ -171,16 +171,19 @@ fn run(
         scene.lights.iter().map(PreparedLight::new).collect::<Result<Vec<_>, _>>().map_err(RenderError::BadScene)?;
     let engine = scene.settings.engine;
     let compile = engine != Engine::Reference;
-    let prepared = if scene.settings.pruning {
-        PreparedField::new(&scene.shape, compile)
-    } else {
-        PreparedField::unpruned(&scene.shape, compile)
+    // Prepared and rendered in the render's threads.
+    let go = || {
+        let prepared = if scene.settings.pruning {
+            PreparedField::new(&scene.shape, compile)
+        } else {
+            PreparedField::unpruned(&scene.shape, compile)
+        };
+        let job = Job { scene, camera, lights, opts: *opts, prepared, packets: engine == Engine::Packet, geometry };
+        job.run(progress)
     };
-    let job = Job { scene, camera, lights, opts: *opts, prepared, packets: engine == Engine::Packet, geometry };
-
     match opts.threads {
-        None => Ok(job.run(progress)),
-        Some(n) => Ok(thread_pool(n)?.install(|| job.run(progress))),
+        None => Ok(go()),
+        Some(n) => Ok(thread_pool(n)?.install(go)),
     }
 }
 
