@@ -162,8 +162,8 @@ impl ChildLanes {
                     let c = if 0.0 > mn { 0.0 } else { mn };
                     q[k] = (if c < mx { c } else { mx }).abs();
                 }
-                let (sphere, cuboid) = sphere_and_box(q, [self.size[0][l], self.size[1][l], self.size[2][l]]);
-                let dist = if (self.sphere >> l) & 1 != 0 { sphere } else { cuboid };
+                let size = [self.size[0][l], self.size[1][l], self.size[2][l]];
+                let dist = sphere_or_box(q, size, (self.sphere >> l) & 1 != 0);
                 let close = dist * self.inv_lipschitz[l] < near * (1.0 + 1e-4) + 1e-6;
                 bound[l] = (close as u32) << l;
             }
@@ -314,8 +314,7 @@ impl ChildLanes {
                 let z = if 0.0 > mn { 0.0 } else { mn };
                 q[c] = (if z < mx { z } else { mx }).abs();
             }
-            let (sphere, cuboid) = sphere_and_box(q, size);
-            let dist = if is_sphere { sphere } else { cuboid };
+            let dist = sphere_or_box(q, size, is_sphere);
             let yes = dist * self.inv_lipschitz[k] < seg.near[l] * (1.0 + 1e-4) + 1e-6;
             close[l] = (yes as u32) << l;
         }
@@ -333,6 +332,7 @@ impl ChildLanes {
 /// `Cuboid::distance` with glam's arithmetic, written for the lane loops
 /// to vectorise.
 #[inline(always)]
+#[cfg_attr(not(test), allow(dead_code))]
 pub(crate) fn sphere_and_box(p: [f32; 3], size: [f32; 3]) -> (f32, f32) {
     let sphere = ((p[0] * p[0]) + (p[1] * p[1]) + (p[2] * p[2])).sqrt() - size[0];
     let e = [p[0].abs() - size[0], p[1].abs() - size[1], p[2].abs() - size[2]];
@@ -343,6 +343,24 @@ pub(crate) fn sphere_and_box(p: [f32; 3], size: [f32; 3]) -> (f32, f32) {
     (sphere, cuboid)
 }
 
+/// The distance at `p` of the sphere (`sphere`) or the box of
+/// [`sphere_and_box`], the same value bit for bit, with one square root:
+/// the one of the shape asked for.
+#[inline(always)]
+pub(crate) fn sphere_or_box(p: [f32; 3], size: [f32; 3], sphere: bool) -> f32 {
+    let e = [p[0].abs() - size[0], p[1].abs() - size[1], p[2].abs() - size[2]];
+    let pos = e.map(|x| if x > 0.0 { x } else { 0.0 });
+    let top = if e[0] > e[1] { e[0] } else { e[1] };
+    let top = if top > e[2] { top } else { e[2] };
+    let q = if sphere { p } else { pos };
+    let r = ((q[0] * q[0]) + (q[1] * q[1]) + (q[2] * q[2])).sqrt();
+    if sphere {
+        r - size[0]
+    } else {
+        r + top.min(0.0)
+    }
+}
+
 /// `ids` in groups of [`WIDTH`], appended to `out`.
 pub(crate) fn group(children: &[Child], ids: &[u32], out: &mut Vec<ChildLanes>) {
     out.extend(ids.chunks(WIDTH).map(|c| ChildLanes::new(children, c)));
@@ -351,6 +369,20 @@ pub(crate) fn group(children: &[Child], ids: &[u32], out: &mut Vec<ChildLanes>) 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// `sphere_or_box` is `sphere_and_box`'s value of the shape asked for,
+    /// bit for bit.
+    #[test]
+    fn sphere_or_box_is_sphere_and_box() {
+        let mut rng = crate::test_rng::Rng(23);
+        for _ in 0..20_000 {
+            let p = [rng.f(-2.0, 2.0), rng.f(-2.0, 2.0), rng.f(-2.0, 2.0)];
+            let size = [rng.f(0.0, 1.0), rng.f(0.0, 1.0), rng.f(0.0, 1.0)];
+            let (sphere, cuboid) = sphere_and_box(p, size);
+            assert_eq!(sphere_or_box(p, size, true).to_bits(), sphere.to_bits());
+            assert_eq!(sphere_or_box(p, size, false).to_bits(), cuboid.to_bits());
+        }
+    }
     use crate::march::{segment_meets_box, PreparedField};
     use crate::test_rng::Rng;
     use spheretrace_core::{cuboid, plane, round_box, sphere, torus, union, Shape};

@@ -463,8 +463,7 @@ fn normals_lanes(g: &NormalLanes, delta: f32, out: &mut [Vec3]) {
             dx[a] = h;
             for l in 0..LANES {
                 let x = [g.q[0][l] + dx[0], g.q[1][l] + dx[1], g.q[2][l] + dx[2]];
-                let (sphere, cuboid) = cull::sphere_and_box(x, [g.size[0][l], g.size[1][l], g.size[2][l]]);
-                f[side][l] = if g.sphere[l] != 0 { sphere } else { cuboid };
+                f[side][l] = cull::sphere_or_box(x, [g.size[0][l], g.size[1][l], g.size[2][l]], g.sphere[l] != 0);
             }
         }
         for l in 0..LANES {
