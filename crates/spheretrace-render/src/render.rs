@@ -315,11 +315,11 @@ impl Job<'_> {
         let done = AtomicU64::new(0);
         let tick = || progress(done.fetch_add(1, Ordering::Relaxed) + 1, total);
 
-        // The frame is written in place, a band of tiles (TILE_SIZE rows)
-        // per task. Its buffers start zeroed by the allocator, so what a
-        // geometry render leaves alone (colour and material) costs nothing,
-        // and the channels not asked for are not even allocated. An
-        // adaptive render's edge mask reads them all.
+        // The frame is written in place, tile by tile (see pass 1). Its
+        // buffers start zeroed by the allocator, so what a geometry render
+        // leaves alone (colour and material) costs nothing, and the
+        // channels not asked for are not even allocated. An adaptive
+        // render's edge mask reads them all.
         let stored = if adaptive { Channels::ALL } else { self.opts.channels };
         let n = (w * h) as usize;
         let mut frame = Frame {
@@ -438,7 +438,7 @@ impl Job<'_> {
     /// [`Job::render_tile`] with the packet marcher: [`PACKET_TILE`]²
     /// sub-tiles, each with its own candidate objects, traced a row of up
     /// to eight rays at a time for each sample position of the grid; the
-    /// samples are then shaded one by one. The tiles of a band share
+    /// samples are then shaded one by one. The tiles a worker takes share
     /// `scratch`.
     fn render_tile_packets<'j>(
         &'j self,
@@ -820,7 +820,7 @@ impl PacketShadows {
     }
 }
 
-/// What the packet engine's tiles of one band reuse: the shader and the
+/// What the packet engine's tiles of one worker reuse: the shader and the
 /// marcher with their scratch, and the buffers of a packet's rays.
 struct PacketScratch<'j> {
     shader: Shader<'j>,
