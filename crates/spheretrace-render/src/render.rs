@@ -188,9 +188,9 @@ fn run(
 }
 
 /// A pool of `n` worker threads, kept for the renders that ask for `n`
-/// again: a fresh pool a render cost thread starts and cold threads on
-/// every frame (the last few sizes asked for are kept, their threads
-/// asleep between renders).
+/// again: a fresh pool for every render cost thread starts, and threads
+/// with cold caches, on every frame. The pools of the last few sizes asked
+/// for are kept, their threads asleep between renders.
 fn thread_pool(n: usize) -> Result<std::sync::Arc<rayon::ThreadPool>, RenderError> {
     use std::sync::{Arc, Mutex};
     const KEPT: usize = 4;
