@@ -327,25 +327,11 @@ impl ChildLanes {
     }
 }
 
-/// The distances at `p` of a sphere of radius `size[0]` and of a box of
-/// half extents `size`, both centred at the origin: `Sphere::distance` and
-/// `Cuboid::distance` with glam's arithmetic, written for the lane loops
-/// to vectorise.
-#[inline(always)]
-#[cfg_attr(not(test), allow(dead_code))]
-pub(crate) fn sphere_and_box(p: [f32; 3], size: [f32; 3]) -> (f32, f32) {
-    let sphere = ((p[0] * p[0]) + (p[1] * p[1]) + (p[2] * p[2])).sqrt() - size[0];
-    let e = [p[0].abs() - size[0], p[1].abs() - size[1], p[2].abs() - size[2]];
-    let pos = e.map(|x| if x > 0.0 { x } else { 0.0 });
-    let top = if e[0] > e[1] { e[0] } else { e[1] };
-    let top = if top > e[2] { top } else { e[2] };
-    let cuboid = ((pos[0] * pos[0]) + (pos[1] * pos[1]) + (pos[2] * pos[2])).sqrt() + top.min(0.0);
-    (sphere, cuboid)
-}
-
-/// The distance at `p` of the sphere (`sphere`) or the box of
-/// [`sphere_and_box`], the same value bit for bit, with one square root:
-/// the one of the shape asked for.
+/// The distance at `p` of a sphere of radius `size[0]` (`sphere`) or of a
+/// box of half extents `size`, both centred at the origin:
+/// `Sphere::distance` or `Cuboid::distance` with glam's arithmetic, written
+/// for the lane loops to vectorise, with the square root of the shape asked
+/// for only.
 #[inline(always)]
 pub(crate) fn sphere_or_box(p: [f32; 3], size: [f32; 3], sphere: bool) -> f32 {
     let e = [p[0].abs() - size[0], p[1].abs() - size[1], p[2].abs() - size[2]];
@@ -369,12 +355,27 @@ pub(crate) fn group(children: &[Child], ids: &[u32], out: &mut Vec<ChildLanes>) 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::march::{segment_meets_box, PreparedField};
+    use crate::test_rng::Rng;
+    use spheretrace_core::{cuboid, plane, round_box, sphere, torus, union, Shape};
+
+    /// The distances at `p` of both shapes of `sphere_or_box`, each with
+    /// its own square root (what the lane loops computed before).
+    fn sphere_and_box(p: [f32; 3], size: [f32; 3]) -> (f32, f32) {
+        let sphere = ((p[0] * p[0]) + (p[1] * p[1]) + (p[2] * p[2])).sqrt() - size[0];
+        let e = [p[0].abs() - size[0], p[1].abs() - size[1], p[2].abs() - size[2]];
+        let pos = e.map(|x| if x > 0.0 { x } else { 0.0 });
+        let top = if e[0] > e[1] { e[0] } else { e[1] };
+        let top = if top > e[2] { top } else { e[2] };
+        let cuboid = ((pos[0] * pos[0]) + (pos[1] * pos[1]) + (pos[2] * pos[2])).sqrt() + top.min(0.0);
+        (sphere, cuboid)
+    }
 
     /// `sphere_or_box` is `sphere_and_box`'s value of the shape asked for,
     /// bit for bit.
     #[test]
     fn sphere_or_box_is_sphere_and_box() {
-        let mut rng = crate::test_rng::Rng(23);
+        let mut rng = Rng(23);
         for _ in 0..20_000 {
             let p = [rng.f(-2.0, 2.0), rng.f(-2.0, 2.0), rng.f(-2.0, 2.0)];
             let size = [rng.f(0.0, 1.0), rng.f(0.0, 1.0), rng.f(0.0, 1.0)];
@@ -383,9 +384,6 @@ mod tests {
             assert_eq!(sphere_or_box(p, size, false).to_bits(), cuboid.to_bits());
         }
     }
-    use crate::march::{segment_meets_box, PreparedField};
-    use crate::test_rng::Rng;
-    use spheretrace_core::{cuboid, plane, round_box, sphere, torus, union, Shape};
 
     /// Children of every bound kind: translated spheres and boxes (lanes),
     /// round boxes and tight trees (the scalar fallback), boxes only

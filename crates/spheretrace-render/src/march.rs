@@ -892,11 +892,7 @@ impl MarchParams {
     pub(crate) fn near_and_pad_lanes(&self, t_end: &[f32; 8]) -> ([f32; 8], [f32; 8]) {
         let (mut near, mut pad) = ([0.0; 8], [0.0; 8]);
         for l in 0..8 {
-            let eps = match self.epsilon {
-                Epsilon::Absolute(e) => e,
-                Epsilon::PixelFootprint { factor, min } => (factor * self.footprint.at(t_end[l])).max(min),
-            };
-            near[l] = eps.min(1e6);
+            near[l] = self.near(t_end[l]);
             pad[l] = GRAZING_FACTOR * near[l];
         }
         (near, pad)
@@ -1595,14 +1591,26 @@ impl Refiner {
     }
 }
 
+/// Stores `new` over `*dst` whole, for lane loops that select each lane's
+/// new state or keep its old one: x86 compilers turn a select stored back
+/// where its other value was loaded (`x[l] = if c { new } else { x[l] }`)
+/// into a masked store, which AMD processors take slowly, and the fence
+/// between the selects and the store keeps them from it (see "Session 10"
+/// in docs/performance.md).
+#[inline(always)]
+pub(crate) fn store_whole<T: Copy>(dst: &mut T, new: T) {
+    std::sync::atomic::compiler_fence(std::sync::atomic::Ordering::SeqCst);
+    *dst = new;
+}
+
 /// Eight [`Refiner`]s in their secant phase, structure of arrays, for a
 /// SIMD driver: [`SecantLanes::feed`] is the `Secant` arm of
 /// [`Refiner::feed`] (with [`Refiner`]'s `secant_next`) lane by lane, with
 /// the same arithmetic in the same order and selects for branches, so the
 /// lanes ask for the points and end at the `t` of the scalar refiner bit
-/// for bit. A lane whose value is below zero, which starts the bracket
-/// phase, is left as it was for the driver to hand to its scalar refiner
-/// ([`SecantLanes::get`]).
+/// for bit. A lane fed a value below zero, which starts the bracket
+/// phase, goes to its scalar refiner ([`SecantLanes::get`], taken before
+/// the feed).
 #[derive(Clone, Copy, Debug, Default)]
 pub(crate) struct SecantLanes {
     tp: [f32; 8],
@@ -1813,11 +1821,10 @@ mod tests {
         assert_eq!((m.outcome, m.steps, f.evaluations()), (Outcome::Miss, 0, 0));
     }
 
-    /// `plain_refines` is the tracer's own decision to refine, and the
-    /// refinement a driver then runs from `Refiner::start` asks for the
-    /// tracer's points and ends in its result, on random plain states of
-    /// Hart and relaxed marching (rejected relaxed steps, values at and
-    /// around ε, negative values, the first value).
+    /// `SecantLanes` asks for the scalar refiner's points, with its state,
+    /// and ends at its `t`, bit for bit, on random refinements fed a field
+    /// that falls to the surface, bent, overshooting or NaN now and then;
+    /// the lanes fed a value below zero go back to the refiner as it was.
     #[test]
     fn secant_lanes_refine_as_the_refiner() {
         use crate::test_rng::Rng;
@@ -1902,6 +1909,11 @@ mod tests {
         assert!(matches!(r.feed(f32::NAN), Step::Done(t) if t == 1.0));
     }
 
+    /// `plain_refines` is the tracer's own decision to refine, and the
+    /// refinement a driver then runs from `Refiner::start` asks for the
+    /// tracer's points and ends in its result, on random plain states of
+    /// Hart and relaxed marching (rejected relaxed steps, values at and
+    /// around ε, negative values, the first value).
     #[test]
     fn plain_refines_is_the_tracers_decision() {
         use crate::test_rng::Rng;

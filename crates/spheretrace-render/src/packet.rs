@@ -62,8 +62,8 @@ use crate::camera::{Footprint, Ray, RayGenerator};
 use crate::cull::{self, ChildLanes, RayLanes, SegmentLanes};
 use crate::march::Field;
 use crate::march::{
-    plain_refines, plain_step, ChildBound, March, MarchParams, Next, Outcome, Plain, PreparedField, Refiner,
-    SecantLanes, Step, Tracer,
+    plain_refines, plain_step, store_whole, ChildBound, March, MarchParams, Next, Outcome, Plain, PreparedField,
+    Refiner, SecantLanes, Step, Tracer,
 };
 use crate::scene::{Epsilon, MarchMode};
 use crate::shade::{plane_keeps_lit, soft_shadow_start, ShadowRay, SoftShadow, SoftShadowLanes};
@@ -1276,11 +1276,7 @@ impl PlainLanes {
             }
             bits[l] = (yes as u32) << l;
         }
-        // Whole lanes stored: x86 compilers turn a select stored back
-        // where its other value was loaded into a masked store, which AMD
-        // processors take slowly (and this fence keeps them from it).
-        std::sync::atomic::compiler_fence(std::sync::atomic::Ordering::SeqCst);
-        *self = new;
+        store_whole(self, new);
         bits.iter().fold(0, |a, &b| a | b) as u8
     }
 }

@@ -350,8 +350,6 @@ impl Job<'_> {
             .flatten()
             .for_each(|(start, len)| advise_huge_pages(start, len));
         }
-        let band_len = (TILE_SIZE * w) as usize;
-
         // Pass 1: every pixel, full grid or (adaptive) centre ray only. A
         // worker a thread takes the next tile until none is left: heavy
         // tiles are few, and a static split of them (bands, or rayon's
@@ -386,6 +384,7 @@ impl Job<'_> {
 
         // Pass 2 (adaptive): the full grid on edge pixels only.
         if adaptive {
+            let band_len = (TILE_SIZE * w) as usize;
             let mask = edge_mask_of(&frame);
             let Frame { color, depth, normal, steps, position, material, .. } = &mut frame;
             let aovs = (&depth[..], &normal[..], &steps[..], &position[..], &material[..]);

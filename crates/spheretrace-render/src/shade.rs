@@ -371,10 +371,7 @@ impl SoftShadowLanes {
             vis[l] = if dark { 0.0 } else { lit };
             done[l] = ((on & (dark | end)) as u32) << l;
         }
-        // Whole lanes stored, as in the packet marcher's plain steps (no
-        // masked stores, which AMD processors take slowly).
-        std::sync::atomic::compiler_fence(std::sync::atomic::Ordering::SeqCst);
-        *self = new;
+        crate::march::store_whole(self, new);
         done.iter().fold(0, |a, &b| a | b) as u8
     }
 }
