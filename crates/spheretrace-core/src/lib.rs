@@ -48,3 +48,4 @@ pub use ops::{difference, intersection, union};
 pub use primitives::*;
 pub use program::{Backend, Evaluator, Program};
 pub use shape::{BoolOp, Node, Shape};
+pub use transform::TransformError;

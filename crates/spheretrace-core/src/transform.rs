@@ -77,22 +77,82 @@ impl Shape {
     }
 
     /// Applies the affine map `m` (object to world): `σmin·D(m⁻¹p)`.
-    /// Exact for rigid maps and uniform scales, a bound otherwise. A
-    /// singular map gives empty space.
+    /// Exact for rigid maps and uniform scales, a bound otherwise. A map
+    /// that [`Shape::try_transform`] refuses gives empty space.
     pub fn transform(&self, m: Affine3A) -> Shape {
-        let det = m.matrix3.determinant();
-        if !det.is_finite() || det.abs() < 1e-12 || !m.translation.is_finite() {
-            return crate::ops::union(std::iter::empty());
+        self.try_transform(m).unwrap_or_else(|_| crate::ops::union(std::iter::empty()))
+    }
+
+    /// [`Shape::transform`], or why the map cannot be applied: it is not
+    /// finite, it is singular relative to its own scale (its smallest
+    /// stretch is below [`MIN_STRETCH_RATIO`] of its largest), or its
+    /// inverse, combined with the transforms it folds into, leaves the
+    /// range of `f32`. Uniform scales of any finite, normal size pass.
+    pub fn try_transform(&self, m: Affine3A) -> Result<Shape, TransformError> {
+        if !(m.matrix3.is_finite() && m.translation.is_finite()) {
+            return Err(TransformError::NotFinite);
         }
-        let inverse = m.inverse();
-        let factor = smallest_singular_value(Mat3::from(m.matrix3));
+        let (smin, smax) = singular_value_range(Mat3::from(m.matrix3));
+        if !(smin > 0.0 && smin >= MIN_STRETCH_RATIO * smax) {
+            return Err(TransformError::Singular { smallest: smin, largest: smax });
+        }
+        // In f64: the determinant of a uniform scale by 1e-13 is below
+        // f32's range, which would make an f32 inverse infinite.
+        let inverse = glam::DAffine3::from_cols_array(&m.to_cols_array().map(f64::from)).inverse();
+        let inverse = Affine3A::from_cols_array(&inverse.to_cols_array().map(|x| x as f32));
+        let factor = smin as f32;
         // Fold chains of transforms into one: f2·(f1·D(inv1·(inv2·p))).
-        if let Node::Transform { shape, inverse: inv1, factor: f1 } = self.node() {
-            return Shape::new(Node::Transform { shape: shape.clone(), inverse: *inv1 * inverse, factor: f1 * factor });
+        let (child, inverse, factor) = match self.node() {
+            Node::Transform { shape, inverse: inv1, factor: f1 } => (shape, *inv1 * inverse, f1 * factor),
+            _ => (self, inverse, factor),
+        };
+        let normal = |x: f32| x.is_normal() && x > 0.0;
+        if !(inverse.matrix3.is_finite() && inverse.translation.is_finite() && normal(factor)) {
+            return Err(TransformError::OutOfRange { factor });
         }
-        Shape::new(Node::Transform { shape: self.clone(), inverse, factor })
+        Ok(Shape::new(Node::Transform { shape: child.clone(), inverse, factor }))
     }
 }
+
+/// The smallest ratio of a transform's smallest to largest stretch
+/// (singular value) that [`Shape::try_transform`] accepts: below it the
+/// `f32` inverse keeps fewer than about six correct bits in the thin
+/// direction.
+pub const MIN_STRETCH_RATIO: f64 = 1e-6;
+
+/// Why [`Shape::try_transform`] refused a map.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum TransformError {
+    /// A matrix entry or the translation is NaN or infinite.
+    NotFinite,
+    /// The map flattens space: its smallest stretch is 0 or tiny against
+    /// its largest.
+    Singular { smallest: f64, largest: f64 },
+    /// The map is fine alone but, folded with the transforms below it,
+    /// scales by more than `f32` holds.
+    OutOfRange { factor: f32 },
+}
+
+impl std::fmt::Display for TransformError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            TransformError::NotFinite => write!(f, "the transform has a NaN or infinite entry"),
+            TransformError::Singular { smallest, largest } if *smallest <= 0.0 => {
+                write!(f, "the transform is singular (it flattens space; its largest stretch is {largest:e})")
+            }
+            TransformError::Singular { smallest, largest } => write!(
+                f,
+                "the transform is nearly singular: its smallest stretch {smallest:e} is less than {MIN_STRETCH_RATIO:e} of its largest {largest:e}"
+            ),
+            TransformError::OutOfRange { factor } => write!(
+                f,
+                "the transform, combined with the transforms already on the shape, scales by {factor:e}, outside the range of 32-bit floats"
+            ),
+        }
+    }
+}
+
+impl std::error::Error for TransformError {}
 
 /// True when `m`'s linear part is a rotation or reflection times a uniform
 /// scale, so transformed exact fields stay exact.
@@ -110,12 +170,19 @@ pub fn is_rigid_or_uniform(m: &Affine3A) -> bool {
 /// eigenvalue of the symmetric matrix `mᵀm`, by the closed-form
 /// trigonometric solution of its characteristic cubic.
 pub fn smallest_singular_value(m: Mat3) -> f32 {
+    singular_value_range(m).0 as f32
+}
+
+/// The smallest and largest singular values of `m`, in `f64` (so neither
+/// `mᵀm` nor the result overflows for any finite `f32` matrix): square
+/// roots of the extreme eigenvalues of `mᵀm`.
+pub fn singular_value_range(m: Mat3) -> (f64, f64) {
+    let m = glam::DMat3::from_cols_array(&m.to_cols_array().map(f64::from));
     let g = (m.transpose() * m).to_cols_array_2d();
-    let g: [[f64; 3]; 3] = g.map(|c| c.map(|v| v as f64));
     let p1 = g[0][1].powi(2) + g[0][2].powi(2) + g[1][2].powi(2);
     let (a, b, c) = (g[0][0], g[1][1], g[2][2]);
-    let min_eig = if p1 <= 1e-30 * (a * a + b * b + c * c).max(1e-300) {
-        a.min(b).min(c)
+    let (min_eig, max_eig) = if p1 <= 1e-30 * (a * a + b * b + c * c).max(1e-300) {
+        (a.min(b).min(c), a.max(b).max(c))
     } else {
         let q = (a + b + c) / 3.0;
         let p2 = (a - q).powi(2) + (b - q).powi(2) + (c - q).powi(2) + 2.0 * p1;
@@ -126,10 +193,11 @@ pub fn smallest_singular_value(m: Mat3) -> f32 {
             + bm(0, 2) * (bm(1, 0) * bm(2, 1) - bm(1, 1) * bm(2, 0));
         let r = (det / 2.0).clamp(-1.0, 1.0);
         let phi = r.acos() / 3.0;
-        // Eigenvalues q + 2p·cos(phi + 2πk/3); the smallest is k = 1.
-        q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos()
+        // Eigenvalues q + 2p·cos(phi + 2πk/3); k = 0 is the largest and
+        // k = 1 the smallest.
+        (q + 2.0 * p * (phi + 2.0 * std::f64::consts::PI / 3.0).cos(), q + 2.0 * p * phi.cos())
     };
-    min_eig.max(0.0).sqrt() as f32
+    (min_eig.max(0.0).sqrt(), max_eig.max(0.0).sqrt())
 }
 
 const DEG: Param = Param { name: "degrees", ty: "float", doc: "angle in degrees, right-handed" };

@@ -217,3 +217,40 @@ fn transformed_bounds_contain_the_solid() {
         }
     }
 }
+
+/// Issue 20 item 12: `scale()` below about 1e-4 or above about 7e12 used to
+/// delete the shape (an absolute determinant threshold); a uniform scale
+/// of any normal size keeps the shape, exactly scaled.
+#[test]
+fn tiny_and_huge_uniform_scales_keep_the_shape() {
+    for s in [1e-5f32, 1e-8, 1e-12, 1e-20, 1e13, 1e20] {
+        let t = sphere(1.0).try_transform(Affine3A::from_scale(Vec3::splat(s))).unwrap_or_else(|e| panic!("{s}: {e}"));
+        // Inside at the centre, on the surface at distance s.
+        let inside = t.distance(Vec3::ZERO);
+        assert!(inside < 0.0 && (inside + s).abs() <= 1e-5 * s, "scale {s}: D(0) = {inside}");
+        let at = t.distance(Vec3::new(2.0 * s, 0.0, 0.0));
+        assert!((at - s).abs() <= 1e-5 * s, "scale {s}: D(2s, 0, 0) = {at}");
+        assert_eq!(sphere(1.0).scale(s).distance(Vec3::ZERO), inside, "scale() and try_transform agree at {s}");
+    }
+}
+
+/// A map that flattens space relative to its own scale is refused with the
+/// reason; `transform()` then gives empty space.
+#[test]
+fn singular_transforms_are_refused_with_their_stretches() {
+    use spheretrace_core::TransformError;
+    let thin = Affine3A::from_scale(Vec3::new(1.0, 1e-7, 1.0));
+    let e = sphere(1.0).try_transform(thin).unwrap_err();
+    assert!(matches!(e, TransformError::Singular { .. }), "{e:?}");
+    assert!(e.to_string().contains("nearly singular"), "{e}");
+    let flat = Affine3A::from_scale(Vec3::new(1.0, 0.0, 1.0));
+    assert!(sphere(1.0).try_transform(flat).unwrap_err().to_string().contains("singular"));
+    let nan = Affine3A::from_translation(Vec3::new(f32::NAN, 0.0, 0.0));
+    assert_eq!(sphere(1.0).try_transform(nan).unwrap_err(), TransformError::NotFinite);
+    // Two scales that are each fine but together leave f32.
+    let big = Affine3A::from_scale(Vec3::splat(1e30));
+    let e = sphere(1.0).scale(1e30).try_transform(big).unwrap_err();
+    assert!(matches!(e, TransformError::OutOfRange { .. }), "{e:?}");
+    // A thin but well-conditioned flattening is still accepted.
+    assert!(sphere(1.0).try_transform(Affine3A::from_scale(Vec3::new(1.0, 1e-3, 1.0))).is_ok());
+}

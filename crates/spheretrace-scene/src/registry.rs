@@ -953,7 +953,8 @@ fn transforms(b: &mut Builder) {
     b.op("scale", |c| {
         let s = c.shape(0)?;
         let f = c.nonzero(1)?;
-        c.finish(s.scale(f))
+        let t = checked(c, 1, s.try_transform(Affine3A::from_scale(Vec3::splat(f))))?;
+        c.finish(t)
     });
     b.overload(
         "scale",
@@ -962,13 +963,15 @@ fn transforms(b: &mut Builder) {
         |c| {
             let s = c.shape(0)?;
             let v = nonzero_vec(c, 1)?;
-            c.finish(s.scale_xyz(v))
+            let t = checked(c, 1, s.try_transform(Affine3A::from_scale(v)))?;
+            c.finish(t)
         },
     );
     b.op("scale_xyz", |c| {
         let s = c.shape(0)?;
         let v = nonzero_vec(c, 1)?;
-        c.finish(s.scale_xyz(v))
+        let t = checked(c, 1, s.try_transform(Affine3A::from_scale(v)))?;
+        c.finish(t)
     });
     b.overload(
         "scale_xyz",
@@ -981,14 +984,22 @@ fn transforms(b: &mut Builder) {
         |c| {
             let s = c.shape(0)?;
             let v = Vec3::new(c.nonzero(1)?, c.nonzero(2)?, c.nonzero(3)?);
-            c.finish(s.scale_xyz(v))
+            let t = checked(c, 1, s.try_transform(Affine3A::from_scale(v)))?;
+            c.finish(t)
         },
     );
     b.op("transform", |c| {
         let s = c.shape(0)?;
         let m = matrix(c, 1)?;
-        c.finish(s.transform(m))
+        let t = checked(c, 1, s.try_transform(m))?;
+        c.finish(t)
     });
+}
+
+/// A transformed shape, or a value error about argument `i` saying why the
+/// core refused the transform (rather than the empty space it would give).
+fn checked(c: &Call, i: usize, t: Result<Shape, spheretrace_core::TransformError>) -> Result<Shape, HostError> {
+    t.map_err(|e| c.value_err(i, format!("must be invertible at its own scale: {e}")))
 }
 
 fn nonzero_vec(c: &Call, i: usize) -> Result<Vec3, HostError> {
@@ -1031,10 +1042,6 @@ fn matrix(c: &Call, i: usize) -> Result<Affine3A, HostError> {
     let (r0, r1, r2) = (row(0), row(1), row(2));
     let m3 =
         Mat3::from_cols(Vec3::new(r0[0], r1[0], r2[0]), Vec3::new(r0[1], r1[1], r2[1]), Vec3::new(r0[2], r1[2], r2[2]));
-    let det = m3.determinant();
-    if !det.is_finite() || det.abs() < 1e-12 {
-        return Err(c.value_err(i, "must be invertible (its determinant is 0)"));
-    }
     Ok(Affine3A::from_mat3_translation(m3, Vec3::new(r0[3], r1[3], r2[3])))
 }
 
