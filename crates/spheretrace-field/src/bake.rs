@@ -128,7 +128,8 @@ pub fn bake_fn(
         return Err(FieldError::GridTooLarge { dims, max: limits.max_samples });
     }
     let count = count as usize;
-    let mut samples = vec![0.0f32; count];
+    let mut samples = crate::error::alloc_samples(count, || format!("a {dims:?} grid"))?;
+    samples.resize(count, 0.0);
     let rows = ny * nz;
     let every = rows.div_ceil(200).max(1);
     let done = AtomicUsize::new(0);

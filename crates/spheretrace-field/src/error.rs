@@ -59,6 +59,8 @@ pub enum FieldError {
     BadResolution { resolution: usize },
     #[error("a {dims:?} grid has more samples than the limit of {max} (raise it with the maximum-size option)")]
     GridTooLarge { dims: [usize; 3], max: usize },
+    #[error("not enough memory for {what}: it needs {bytes} bytes ({:.1} GiB)", *bytes as f64 / (1u64 << 30) as f64)]
+    OutOfMemory { what: String, bytes: u128 },
 
     // --- meshes -------------------------------------------------------------------
     #[error("{}: unsupported mesh format (read: .obj, .stl, .ply)", path.display())]
@@ -77,4 +79,16 @@ pub type Result<T, E = FieldError> = std::result::Result<T, E>;
 
 pub(crate) fn io(path: &std::path::Path) -> impl FnOnce(std::io::Error) -> FieldError + '_ {
     move |source| FieldError::Io { path: path.to_path_buf(), source }
+}
+
+/// A vector with room for `count` samples, or [`FieldError::OutOfMemory`]
+/// with the bytes needed: a size limit raised by flag must not abort the
+/// process with an allocation failure.
+pub(crate) fn alloc_samples(count: usize, what: impl FnOnce() -> String) -> Result<Vec<f32>> {
+    let mut v: Vec<f32> = Vec::new();
+    let bytes = count as u128 * std::mem::size_of::<f32>() as u128;
+    match v.try_reserve_exact(count) {
+        Ok(()) => Ok(v),
+        Err(_) => Err(FieldError::OutOfMemory { what: what(), bytes }),
+    }
 }

@@ -84,7 +84,8 @@ fn read(path: &Path, limits: &Limits, rank: Option<usize>) -> Result<(Vec<usize>
     let count: usize = header.shape.iter().product();
     // Every size is checked: count <= max_samples and the file holds
     // exactly the data, so this allocation is what the file contains.
-    let mut data = Vec::with_capacity(count);
+    let mut data =
+        crate::error::alloc_samples(count, || format!("the {:?} array of {}", header.shape, path.display()))?;
     let item = header.dtype.size() as usize;
     let mut buf = vec![0u8; (1 << 20) / item * item];
     let mut left = count * item;

@@ -123,3 +123,18 @@ fn bake_save_load_render_path() {
     assert!(cut.distance(Vec3::new(0.8, 0.0, 0.0)) > 0.0);
     assert!(cut.distance(Vec3::new(-0.4, 0.0, 0.0)) < 0.0);
 }
+
+/// Issue 20 item 8: a size limit raised by flag (`bake --max-samples
+/// 99999999999`) let a bake ask for more memory than exists, and the
+/// process aborted with an allocation failure. Now the allocation is
+/// checked first and the error gives the bytes needed.
+#[test]
+fn a_bake_larger_than_memory_is_a_clean_error_with_the_bytes_needed() {
+    let dims = [1 << 20, 1 << 20, 1 << 19];
+    let limits = Limits { max_samples: usize::MAX };
+    let bounds = Aabb::symmetric(Vec3::ONE);
+    let e = spheretrace_field::bake_fn(|_| 0.0, bounds, dims, &limits, &no_progress).unwrap_err();
+    assert!(matches!(e, FieldError::OutOfMemory { bytes, .. } if bytes == 4u128 << 59), "{e}");
+    let text = e.to_string();
+    assert!(text.contains("not enough memory") && text.contains(&(4u128 << 59).to_string()), "{text}");
+}

@@ -303,3 +303,35 @@ fn mesh_grid_in_csg_with_analytic_shapes() {
     assert!(cut.distance(Vec3::new(0.8, 0.0, 0.0)) > 0.0);
     assert!(cut.distance(Vec3::new(-0.8, 0.0, 0.0)) < 0.0);
 }
+
+/// Issue 20 item 5: 10,000 stacked copies of a mesh's triangles made
+/// loading quadratic (23 s at resolution 32; 100,000 copies never
+/// finished): every query visited every copy. Copies are dropped and
+/// counted, so the file loads and bakes like the mesh itself.
+#[test]
+fn duplicate_triangles_are_dropped_and_the_bake_stays_fast() {
+    let dir = tempfile::tempdir().unwrap();
+    let (v, f) = cube_mesh(Vec3::splat(0.5), 1);
+    // 100,000 copies of the cube's 12 triangles, the copies also rotated
+    // cyclically (the same triangle), over the same vertex list.
+    let mut faces = Vec::with_capacity(12 * 100_000);
+    for k in 0..100_000 {
+        for t in &f {
+            faces.push([t[k % 3], t[(k + 1) % 3], t[(k + 2) % 3]]);
+        }
+    }
+    let path = tmp(&dir, "stacked.obj");
+    write_obj(&path, &v, &faces);
+    let start = std::time::Instant::now();
+    let (mesh, report) = load_mesh(&path).unwrap();
+    assert_eq!(mesh.triangles.len(), 12, "{report}");
+    assert_eq!(report.duplicate, 12 * 99_999, "{report}");
+    assert!(report.to_string().contains("1199988 duplicates"), "{report}");
+    let grid = mesh_to_grid(&MeshSdf::new(&mesh), 32, 0.1, &Limits::default(), &no_progress).unwrap();
+    assert!(start.elapsed().as_secs_f32() < 10.0, "took {:?}", start.elapsed());
+    let g = Shape::grid(grid);
+    assert!((g.distance(Vec3::ZERO) + 0.5).abs() < 0.05);
+    // The reversed triangle faces the other way and is not a copy.
+    let (m, r) = Mesh::from_indexed(&v, &[f[0], [f[0][0], f[0][2], f[0][1]]]);
+    assert_eq!((m.triangles.len(), r.duplicate), (2, 0));
+}

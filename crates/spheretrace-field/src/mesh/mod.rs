@@ -2,8 +2,9 @@
 //!
 //! [`load_mesh`] reads `.obj` (tobj) and `.stl` (stl_io, ASCII or binary)
 //! into a triangle soup, cleaning it: triangles with a NaN or infinite
-//! vertex, an index past the vertex list, or (near) zero area are dropped
-//! and counted in a [`MeshReport`], which the caller shows the user. A mesh
+//! vertex, an index past the vertex list, (near) zero area, or the same
+//! positions as a triangle kept before (a stacked copy, which would make
+//! every distance query visit each copy) are dropped and counted in a [`MeshReport`], which the caller shows the user. A mesh
 //! with no triangle left is an error. PLY is not read: the maintained PLY
 //! crate needs a newer Rust than this workspace's minimum.
 //!
@@ -38,7 +39,7 @@
 mod bvh;
 mod sdf;
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::fmt;
 use std::path::Path;
 
@@ -68,6 +69,10 @@ pub struct MeshReport {
     pub degenerate: usize,
     /// Dropped for a vertex index past the vertex list.
     pub bad_index: usize,
+    /// Dropped as a copy of a triangle kept before it (the same three
+    /// vertex positions in the same cyclic order). Stacked copies add
+    /// nothing to the surface but make every distance query visit each.
+    pub duplicate: usize,
     /// Edges of kept triangles used by only one triangle: holes in the
     /// surface (0 for a closed mesh). Informational: the winding-number
     /// sign tolerates small holes.
@@ -77,12 +82,12 @@ pub struct MeshReport {
 impl MeshReport {
     /// True when nothing was dropped.
     pub fn is_clean(&self) -> bool {
-        self.non_finite == 0 && self.degenerate == 0 && self.bad_index == 0
+        self.non_finite == 0 && self.degenerate == 0 && self.bad_index == 0 && self.duplicate == 0
     }
 
     /// Triangles dropped in all.
     pub fn dropped(&self) -> usize {
-        self.non_finite + self.degenerate + self.bad_index
+        self.non_finite + self.degenerate + self.bad_index + self.duplicate
     }
 }
 
@@ -98,6 +103,9 @@ impl fmt::Display for MeshReport {
         }
         if self.bad_index > 0 {
             parts.push(format!("{} with a vertex index out of range", self.bad_index));
+        }
+        if self.duplicate > 0 {
+            parts.push(format!("{} duplicates", self.duplicate));
         }
         if !parts.is_empty() {
             write!(f, "; dropped {}", parts.join(", "))?;
@@ -116,6 +124,7 @@ impl Mesh {
         let mut report = MeshReport { read: triangles.len(), ..MeshReport::default() };
         let mut out = Vec::with_capacity(triangles.len());
         let mut edges: HashMap<(usize, usize), u32> = HashMap::new();
+        let mut seen: HashSet<[[u32; 3]; 3]> = HashSet::with_capacity(triangles.len());
         for t in triangles {
             if t.iter().any(|&i| i >= vertices.len()) {
                 report.bad_index += 1;
@@ -128,6 +137,10 @@ impl Mesh {
             }
             if is_degenerate(&v) || t[0] == t[1] || t[1] == t[2] || t[0] == t[2] {
                 report.degenerate += 1;
+                continue;
+            }
+            if !seen.insert(canonical(&v)) {
+                report.duplicate += 1;
                 continue;
             }
             for e in 0..3 {
@@ -145,6 +158,16 @@ impl Mesh {
     pub fn bounds(&self) -> Aabb {
         self.triangles.iter().flatten().fold(Aabb::EMPTY, |b, p| Aabb::new(b.min.min(*p), b.max.max(*p)))
     }
+}
+
+/// A triangle's vertex positions as bits, rotated to start at the smallest
+/// vertex: the same for every cyclic order of one triangle, different for
+/// the reversed one (which faces the other way).
+fn canonical(v: &[Vec3; 3]) -> [[u32; 3]; 3] {
+    // +0.0 and -0.0 are one position.
+    let bits = v.map(|p| (p + Vec3::ZERO).to_array().map(f32::to_bits));
+    let first = (0..3).min_by_key(|&i| bits[i]).unwrap_or(0);
+    [bits[first], bits[(first + 1) % 3], bits[(first + 2) % 3]]
 }
 
 /// A triangle whose area is negligible against its longest edge (f32
