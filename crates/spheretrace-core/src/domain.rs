@@ -251,6 +251,30 @@ impl Shape {
 /// the lower bound `L·(distance to their bounding box)`.
 pub const MAX_COPIES_PER_AXIS: usize = 8;
 
+/// The most copies of its child that one evaluation of `node` can visit:
+/// per repeated axis [`MAX_COPIES_PER_AXIS`] (2 for a child unbounded
+/// along the axis), or `2·count + 1` when fewer; `count` for polar; 1 for
+/// every other node. A point inside the bounds of every copy (the axis of a
+/// polar repetition) visits them all.
+pub fn copies(node: &Node) -> f64 {
+    let per_axis = |shape: &Shape, period: Vec3, count: Option<Vec3>| {
+        let b = shape.bounds();
+        (0..3)
+            .filter(|&i| period[i] > 0.0)
+            .map(|i| {
+                let most = if b.min[i].is_finite() && b.max[i].is_finite() { MAX_COPIES_PER_AXIS as f64 } else { 2.0 };
+                count.map_or(most, |n| most.min(2.0 * n[i] as f64 + 1.0))
+            })
+            .product::<f64>()
+    };
+    match node {
+        Node::Repeat { shape, period } => per_axis(shape, *period, None),
+        Node::RepeatLimited { shape, period, count } => per_axis(shape, *period, Some(*count)),
+        Node::Polar { count, .. } => *count as f64,
+        _ => 1.0,
+    }
+}
+
 /// The minimum over the copies of a repeated child, as a bound that stays
 /// continuous whatever the child's size.
 ///

@@ -127,6 +127,7 @@ pub(crate) struct NodeData {
     lipschitz: f32,
     exactness: Exactness,
     count: usize,
+    cost: f64,
 }
 
 /// A signed distance field: a cheap-to-clone, thread-safe handle to a node
@@ -145,7 +146,8 @@ impl Shape {
     pub fn new(node: Node) -> Shape {
         let (bounds, lipschitz, exactness) = properties(&node);
         let count = 1 + children(&node).iter().map(|c| c.node_count()).sum::<usize>();
-        Shape(Arc::new(NodeData { node, bounds, lipschitz, exactness, count }))
+        let cost = crate::domain::copies(&node) * children(&node).iter().map(|c| c.eval_cost()).sum::<f64>().max(1.0);
+        Shape(Arc::new(NodeData { node, bounds, lipschitz, exactness, count, cost }))
     }
 
     /// The node at the root of this shape.
@@ -174,6 +176,32 @@ impl Shape {
     /// Number of nodes in the tree (shared subtrees counted each time).
     pub fn node_count(&self) -> usize {
         self.0.count
+    }
+
+    /// The most leaf evaluations (primitives and grids) one evaluation of
+    /// the tree can make: the sum over children, times the copies a
+    /// repetition or polar node can visit ([`crate::domain::copies`]).
+    /// Nested repetition multiplies it, so a few bytes of script can ask
+    /// for billions per point; loaders bound it. Saturates at infinity.
+    pub fn eval_cost(&self) -> f64 {
+        self.0.cost
+    }
+
+    /// The nodes that multiply [`Shape::eval_cost`], outermost first, along
+    /// the costliest path from the root: what to name when it is too high.
+    pub fn cost_chain(&self) -> Vec<&Shape> {
+        let mut out = Vec::new();
+        let mut s = self;
+        loop {
+            if crate::domain::copies(s.node()) > 1.0 {
+                out.push(s);
+            }
+            let kids = s.children();
+            match kids.into_iter().max_by(|a, b| a.eval_cost().total_cmp(&b.eval_cost())) {
+                Some(k) => s = k,
+                None => return out,
+            }
+        }
     }
 
     /// True when both handles point at the same node.

@@ -169,10 +169,11 @@ impl SceneError {
                 if let Some(src) = &self.inner.source_line {
                     let num = line.to_string();
                     let pad = " ".repeat(num.len());
+                    let (shown, c) = echo_window(src, col);
                     let _ = writeln!(s, "{pad} |");
-                    let _ = writeln!(s, "{num} | {src}");
-                    if let Some(c) = col {
-                        let _ = writeln!(s, "{pad} | {}", caret_line(src, c));
+                    let _ = writeln!(s, "{num} | {shown}");
+                    if let Some(c) = c {
+                        let _ = writeln!(s, "{pad} | {}", caret_line(&shown, c));
                     }
                 }
             }
@@ -187,8 +188,49 @@ impl SceneError {
         while s.ends_with('\n') {
             s.pop();
         }
-        s
+        // Messages quote script strings and file names: nothing in them may
+        // drive the terminal.
+        strip_controls(&s)
     }
+}
+
+/// Widest source line echoed in an error, in characters; longer lines show
+/// a window around the column.
+pub const ECHO_WIDTH: usize = 120;
+
+/// The part of `src` to echo (at most [`ECHO_WIDTH`] characters, with `…`
+/// where it was cut) and the column within it.
+fn echo_window(src: &str, column: Option<usize>) -> (String, Option<usize>) {
+    let chars: Vec<char> = src.chars().collect();
+    if chars.len() <= ECHO_WIDTH {
+        return (src.to_string(), column);
+    }
+    let at = column.unwrap_or(1).saturating_sub(1).min(chars.len());
+    let start = at.saturating_sub(ECHO_WIDTH / 2).min(chars.len().saturating_sub(ECHO_WIDTH));
+    let end = (start + ECHO_WIDTH).min(chars.len());
+    let mut out = String::new();
+    if start > 0 {
+        out.push('…');
+    }
+    out.extend(&chars[start..end]);
+    if end < chars.len() {
+        out.push('…');
+    }
+    (out, column.map(|c| c - start + usize::from(start > 0)))
+}
+
+/// `text` without terminal control characters: C0 controls other than tab
+/// and newline, DEL, C1 controls, and the bidirectional overrides that can
+/// make text read differently from what it is. Each becomes `�`, so the
+/// reader sees that something was there.
+pub(crate) fn strip_controls(text: &str) -> String {
+    let bad = |c: char| {
+        (c.is_control() && c != '\n' && c != '\t') || matches!(c, '\u{202A}'..='\u{202E}' | '\u{2066}'..='\u{2069}')
+    };
+    if !text.chars().any(bad) {
+        return text.to_string();
+    }
+    text.chars().map(|c| if bad(c) { '\u{FFFD}' } else { c }).collect()
 }
 
 /// Spaces (tabs kept, so the caret lines up) up to 1-based `column`, then
@@ -398,7 +440,13 @@ impl ErrorContext<'_> {
                 format!("function calls nested more than {} deep (runaway recursion?)", l.max_call_depth),
             ),
             E::ErrorDataTooLarge(what, _) => {
-                let msg = if what.contains("string") {
+                let msg = if what == crate::run::TOTAL_DATA {
+                    format!(
+                        "the script's variables hold more than the limit of {} bytes in all (string bytes, plus {} per array element and map entry)",
+                        l.max_script_bytes,
+                        crate::run::SLOT_BYTES
+                    )
+                } else if what.contains("string") {
                     format!("a string grew longer than the limit of {} bytes", l.max_string_len)
                 } else if what.contains("array") {
                     format!("arrays grew larger than the limit of {} elements", l.max_array_len)

@@ -93,6 +93,18 @@ pub struct Limits {
     /// Most shape nodes plus child links built over the whole run: bounds
     /// the memory of shapes built and thrown away or kept in arrays.
     pub max_built_nodes: usize,
+    /// Most leaf evaluations one evaluation of a shape may make
+    /// ([`Shape::eval_cost`]): nested `repeat`, `repeat_limited` and
+    /// `polar` multiply their copies, so a short script could otherwise
+    /// ask for billions per point.
+    pub max_eval_cost: u64,
+    /// Most bytes `print` and `debug` may write over the whole run; what
+    /// comes after is dropped, with one line saying so.
+    pub max_print_bytes: usize,
+    /// Most bytes of strings, array elements and map entries (16 bytes
+    /// each) held by the script's variables at once, all together: the
+    /// per-value limits alone let many values add up to gigabytes.
+    pub max_script_bytes: usize,
     /// Longest script, in bytes.
     pub max_source_len: usize,
     /// Wall-clock limit for compiling and running the script.
@@ -111,6 +123,9 @@ impl Default for Limits {
             max_nodes: 100_000,
             max_depth: 256,
             max_built_nodes: 2_000_000,
+            max_eval_cost: 1 << 20,
+            max_print_bytes: 1 << 20,
+            max_script_bytes: 64 << 20,
             max_source_len: 4 << 20,
             time_limit: Duration::from_secs(5),
         }

@@ -23,7 +23,7 @@ use spheretrace_core::Shape;
 use spheretrace_render::Scene;
 
 use crate::assets::Assets;
-use crate::error::{ErrorContext, ErrorKind, SceneError};
+use crate::error::{strip_controls, ErrorContext, ErrorKind, SceneError};
 use crate::registry::registry;
 use crate::scene_fns::default_lights;
 use crate::state::State;
@@ -83,27 +83,42 @@ fn engine(limits: &Limits, out: crate::PrintFn, name: &str, paused: Rc<Cell<Dura
     engine.set_strict_variables(true);
     engine.set_fail_on_invalid_map_property(true);
 
-    let (o1, o2) = (out.clone(), out);
+    // Printed text is bounded in bytes over the whole run and stripped of
+    // terminal control characters; the first line over the limit says so.
+    let printer = Printer { out, left: Cell::new(limits.max_print_bytes), unlimited: limits.max_print_bytes == 0 };
+    let printer = Rc::new(printer);
+    let (p1, p2) = (printer.clone(), printer);
     let (n1, n2) = (name.to_string(), name.to_string());
-    engine.on_print(move |text| o1(&format!("{n1}: {text}")));
+    engine.on_print(move |text| p1.line(&n1, text));
     engine.on_debug(move |text, _, pos| match pos.line() {
-        Some(l) => o2(&format!("{n2}:{l}: {text}")),
-        None => o2(&format!("{n2}: {text}")),
+        Some(l) => p2.line(&format!("{n2}:{l}"), text),
+        None => p2.line(&n2, text),
     });
 
     // Rhai checks the size of a map on most operations but not when
     // `m[key] = value` or `m.key = value` adds an entry, so a loop could
-    // grow a map without bound. Every 1024th variable access rescans the
-    // current scope's data against the limits.
+    // grow a map without bound; and its limits are per value, so many
+    // values could add up to gigabytes. Every 256th variable access
+    // rescans the current scope's data against the per-value limits and
+    // the total.
     let accesses = Cell::new(0u32);
-    let sizes = (limits.max_array_len, limits.max_map_len, limits.max_string_len);
+    let sizes = Sizes {
+        array: limits.max_array_len,
+        map: limits.max_map_len,
+        string: limits.max_string_len,
+        total: limits.max_script_bytes,
+    };
     #[allow(deprecated)] // `on_var` is stable in use, only marked volatile.
     engine.on_var(move |_, _, ctx| {
         let n = accesses.get().wrapping_add(1);
         accesses.set(n);
-        if n.is_multiple_of(1024) {
+        if n.is_multiple_of(256) {
+            let mut total = 0usize;
             for (_, _, v) in ctx.scope().iter_raw() {
-                check_sizes(v, sizes)?;
+                total = total.saturating_add(check_sizes(v, &sizes)?);
+                if sizes.total > 0 && total > sizes.total {
+                    return Err(Box::new(EvalAltResult::ErrorDataTooLarge(TOTAL_DATA.into(), rhai::Position::NONE)));
+                }
             }
         }
         Ok(None)
@@ -123,17 +138,64 @@ fn engine(limits: &Limits, out: crate::PrintFn, name: &str, paused: Rc<Cell<Dura
     engine
 }
 
+/// Where `print` and `debug` lines go, with the bytes still allowed.
+struct Printer {
+    out: crate::PrintFn,
+    left: Cell<usize>,
+    unlimited: bool,
+}
+
+impl Printer {
+    /// Prints `prefix: text`, unless the budget is spent (checked before
+    /// any copy of `text` is made: a flood costs nothing once cut).
+    fn line(&self, prefix: &str, text: &str) {
+        if self.unlimited {
+            return (self.out)(&strip_controls(&format!("{prefix}: {text}")));
+        }
+        let left = self.left.get();
+        if left == usize::MAX {
+            return;
+        }
+        let text = strip_controls(&format!("{prefix}: {text}"));
+        if text.len() < left {
+            self.left.set(left - text.len() - 1);
+            (self.out)(&text);
+        } else {
+            // Once: a note, and nothing printed after it.
+            self.left.set(usize::MAX);
+            (self.out)("(print and debug output stops here: the script printed more than its limit of bytes)");
+        }
+    }
+}
+
+/// The data limits checked on the script's variables (0: no limit).
+struct Sizes {
+    array: usize,
+    map: usize,
+    string: usize,
+    total: usize,
+}
+
+/// What [`EvalAltResult::ErrorDataTooLarge`] names when the total of
+/// [`Sizes`] is exceeded.
+pub(crate) const TOTAL_DATA: &str = "Data held by the script's variables";
+
+/// Bytes counted per array element and map entry towards the total.
+pub(crate) const SLOT_BYTES: usize = 16;
+
 /// Errors when `v` holds more array elements, map entries or string bytes
-/// than allowed, counting nested values in full.
-fn check_sizes(v: &Dynamic, limits: (usize, usize, usize)) -> Result<(), Box<EvalAltResult>> {
+/// than allowed, counting nested values in full; otherwise the bytes it
+/// holds (strings, plus [`SLOT_BYTES`] per element and entry).
+fn check_sizes(v: &Dynamic, limits: &Sizes) -> Result<usize, Box<EvalAltResult>> {
     let mut totals = (0, 0, 0);
-    add_sizes(v, &mut totals, limits, 0)
+    add_sizes(v, &mut totals, limits, 0)?;
+    Ok(totals.2 + SLOT_BYTES * (totals.0 + totals.1))
 }
 
 fn add_sizes(
     v: &Dynamic,
     totals: &mut (usize, usize, usize),
-    (max_arr, max_map, max_str): (usize, usize, usize),
+    limits: &Sizes,
     depth: usize,
 ) -> Result<(), Box<EvalAltResult>> {
     let too_large = |what: &str| Box::new(EvalAltResult::ErrorDataTooLarge(what.to_string(), rhai::Position::NONE));
@@ -144,23 +206,23 @@ fn add_sizes(
     }
     if let Ok(a) = v.as_array_ref() {
         totals.0 += a.len();
-        if max_arr > 0 && totals.0 > max_arr {
+        if limits.array > 0 && totals.0 > limits.array {
             return Err(too_large("Size of array"));
         }
         for e in a.iter() {
-            add_sizes(e, totals, (max_arr, max_map, max_str), depth + 1)?;
+            add_sizes(e, totals, limits, depth + 1)?;
         }
     } else if let Ok(m) = v.as_map_ref() {
         totals.1 += m.len();
-        if max_map > 0 && totals.1 > max_map {
+        if limits.map > 0 && totals.1 > limits.map {
             return Err(too_large("Size of object map"));
         }
         for e in m.values() {
-            add_sizes(e, totals, (max_arr, max_map, max_str), depth + 1)?;
+            add_sizes(e, totals, limits, depth + 1)?;
         }
     } else if let Some(s) = v.read_lock::<rhai::ImmutableString>() {
         totals.2 += s.len();
-        if max_str > 0 && totals.2 > max_str {
+        if limits.string > 0 && totals.2 > limits.string {
             return Err(too_large("Length of string"));
         }
     }

@@ -1,12 +1,12 @@
 //! What a running script has set so far: camera, lights, settings, the
 //! parameters it read, and the shape-building budget.
 
-use spheretrace_core::Shape;
+use spheretrace_core::{Node, Shape};
 use spheretrace_render::{Camera, Light, Settings};
 
 use crate::assets::Assets;
 use crate::error::{ErrorKind, HostError};
-use crate::value::{result_depth, ShapeValue};
+use crate::value::{node_name, result_depth, ShapeValue};
 use crate::{Limits, ParamInfo};
 
 pub(crate) struct State {
@@ -50,6 +50,17 @@ impl State {
                 l.max_nodes
             )));
         }
+        let cost = shape.eval_cost();
+        if l.max_eval_cost > 0 && cost > l.max_eval_cost as f64 {
+            let chain: Vec<String> = shape.cost_chain().into_iter().map(copies_name).collect();
+            return Err(limit(format!(
+                "one evaluation of this shape may visit {} copies ({}), more than the limit of {}",
+                if cost.is_finite() { format!("{cost:.0}") } else { "unboundedly many".to_string() },
+                chain.join(" of "),
+                l.max_eval_cost
+            ))
+            .with_note("help: nested repetitions multiply their copies; use fewer levels, smaller counts, or one repetition of a union"));
+        }
         let depth = result_depth(&shape, inputs);
         if l.max_depth > 0 && depth as usize > l.max_depth {
             return Err(limit(format!("the shape tree is more than {} levels deep", l.max_depth))
@@ -69,5 +80,17 @@ impl State {
             }
         }
         Ok(ShapeValue { shape, depth })
+    }
+}
+
+/// A repetition node as a script writes it: `polar(4096)`,
+/// `repeat([1, 1, 0])`, `repeat_limited([1, 1, 1], [3, 3, 3])`.
+fn copies_name(s: &Shape) -> String {
+    let v = |v: glam::Vec3| format!("[{}, {}, {}]", v.x, v.y, v.z);
+    match s.node() {
+        Node::Polar { count, .. } => format!("polar({count})"),
+        Node::Repeat { period, .. } => format!("repeat({})", v(*period)),
+        Node::RepeatLimited { period, count, .. } => format!("repeat_limited({}, {})", v(*period), v(*count)),
+        other => node_name(other).to_string(),
     }
 }
