@@ -48,7 +48,7 @@ pub fn configure(params: &ParamArgs) -> Result<()> {
 
 /// The `--set` values as script parameters, with the file options.
 pub fn load_options(sets: &[String]) -> Result<LoadOptions> {
-    let mut opts = LoadOptions::default();
+    let mut opts = LoadOptions { mesh_cache: spheretrace_scene::default_mesh_cache_dir(), ..LoadOptions::default() };
     if let Some(&(allow, max)) = FILE_OPTIONS.get() {
         opts.allow_outside_paths = allow;
         if let Some(n) = max {

@@ -26,10 +26,23 @@
 //! against the sandbox's `time_limit`, which is for the script's own work
 //! (file sizes are bounded by [`LoadOptions::grid_limits`] instead).
 //!
-//! # Sharing
+//! # Sharing and the budget
 //! Within one load, grids and meshes are cached by canonical path (and
 //! bounds, or resolution): calling `grid("a.npy")` twice returns two shapes
-//! sharing one `Arc<Grid>`.
+//! sharing one `Arc<Grid>`, and the same file at other bounds takes its
+//! samples from the grid already loaded instead of reading the file again.
+//!
+//! Everything one scene loads shares one budget: the grids it makes hold at
+//! most [`LoadOptions::grid_limits`] samples in all (the per-grid limit is
+//! also the total), and reading and baking files takes at most
+//! [`crate::Limits::asset_time_limit`] in all; a bake that runs past it is
+//! stopped. Errors give the numbers.
+//!
+//! # The mesh cache
+//! With [`LoadOptions::mesh_cache`] set (the CLI sets it, see
+//! [`crate::default_mesh_cache_dir`]), a baked mesh is kept on disk, keyed
+//! by the file's content and the bake's settings, and later loads read it
+//! back instead of baking; see the `mesh_cache` module.
 //!
 //! # Warnings
 //! What cleaning a mesh dropped (degenerate, NaN or badly indexed
@@ -41,6 +54,7 @@ use std::cell::Cell;
 use std::collections::HashMap;
 use std::path::{Component, Path, PathBuf};
 use std::rc::Rc;
+use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::Arc;
 use std::time::{Duration, Instant};
 
@@ -68,8 +82,15 @@ pub(crate) struct Assets {
     grids: HashMap<(PathBuf, Option<[u32; 6]>), Arc<Grid>>,
     /// Key: canonical path and resolution.
     meshes: HashMap<(PathBuf, usize), Arc<Grid>>,
-    /// Time spent reading and baking files, excluded from the time limit.
+    /// Samples of every grid this load made (loaded or baked), against
+    /// the budget `limits.max_samples`.
+    samples: usize,
+    /// Time spent reading and baking files, excluded from the time limit
+    /// and bounded by `time_limit` instead.
     pub paused: Rc<Cell<Duration>>,
+    time_limit: Duration,
+    /// Where baked meshes are cached on disk, if anywhere.
+    cache: Option<PathBuf>,
     file: String,
     print: Option<PrintFn>,
     pub warnings: Vec<String>,
@@ -83,7 +104,10 @@ impl Assets {
             limits: opts.grid_limits,
             grids: HashMap::new(),
             meshes: HashMap::new(),
+            samples: 0,
             paused,
+            time_limit: opts.limits.asset_time_limit,
+            cache: opts.mesh_cache.clone(),
             file: file.to_string(),
             print: Some(print),
             warnings: Vec::new(),
@@ -98,7 +122,10 @@ impl Assets {
             limits: spheretrace_field::Limits::default(),
             grids: HashMap::new(),
             meshes: HashMap::new(),
+            samples: 0,
             paused: Rc::default(),
+            time_limit: Duration::ZERO,
+            cache: None,
             file: String::new(),
             print: None,
             warnings: Vec::new(),
@@ -134,6 +161,70 @@ impl Assets {
         out
     }
 
+    /// The time left of the budget for loading files, or an error naming
+    /// the call when it is spent.
+    fn time_left(&self, call: &str) -> Result<Option<Duration>, HostError> {
+        if self.time_limit.is_zero() {
+            return Ok(None);
+        }
+        match self.time_limit.checked_sub(self.paused.get()) {
+            Some(left) if !left.is_zero() => Ok(Some(left)),
+            _ => Err(self.out_of_time(call)),
+        }
+    }
+
+    fn out_of_time(&self, call: &str) -> HostError {
+        HostError::new(
+            ErrorKind::Limit,
+            format!(
+                "{call}: reading and baking the scene's files took {:.1} s, more than the limit of {:.1} s for everything one scene loads",
+                self.paused.get().as_secs_f64(),
+                self.time_limit.as_secs_f64()
+            ),
+        )
+        .with_note("help: load fewer files or lower mesh resolutions")
+    }
+
+    /// The samples still allowed by the budget.
+    fn samples_left(&self) -> usize {
+        self.limits.max_samples.saturating_sub(self.samples)
+    }
+
+    /// The limits for the next grid: the per-grid limit, or what is left
+    /// of the budget when that is less.
+    fn next_limits(&self) -> spheretrace_field::Limits {
+        spheretrace_field::Limits { max_samples: self.samples_left().min(self.limits.max_samples) }
+    }
+
+    /// Counts a new grid against the budget.
+    fn admit(&mut self, grid: Grid) -> Arc<Grid> {
+        self.samples += grid.samples().len();
+        Arc::new(grid)
+    }
+
+    /// The error for a grid of `needed` samples that does not fit the
+    /// budget (when earlier grids took part of it), else `e` as it is.
+    fn budget_error(&self, call: &str, needed: Option<u128>, e: HostError) -> HostError {
+        let (Some(needed), true) = (needed, self.samples > 0) else {
+            return e;
+        };
+        if needed <= self.limits.max_samples as u128 {
+            let mib = |n: u128| n as f64 * 4.0 / (1u64 << 20) as f64;
+            let budget = self.limits.max_samples as u128;
+            return HostError::new(
+                ErrorKind::Limit,
+                format!(
+                    "{call}: this grid needs {needed} samples ({:.1} MiB) but the scene's grids and meshes already hold {} of the budget of {budget} samples ({:.1} MiB) for everything one scene loads",
+                    mib(needed),
+                    self.samples,
+                    mib(budget)
+                ),
+            )
+            .with_note("help: load each file once, at one bounds and resolution, or raise the limit with --max-grid-samples");
+        }
+        e
+    }
+
     /// `grid(name)` or `grid(name, min, max)`.
     pub fn grid(&mut self, name: &str, bounds: Option<(Vec3, Vec3)>) -> Result<Arc<Grid>, HostError> {
         let path = self.resolve("grid", name)?;
@@ -150,44 +241,101 @@ impl Assets {
                 )));
             }
         }
+        let call = format!("grid(\"{name}\")");
+        self.time_left(&call)?;
         let aabb = bounds.map(|(min, max)| Aabb::new(min, max));
-        let grid = self
-            .timed(|| spheretrace_field::load_grid_with(&key.0, aabb, &self.limits))
-            .map_err(|e| field_error("grid", name, e))?;
-        let grid = Arc::new(grid);
+        // The same file at other bounds: its samples are already here.
+        let loaded = self.grids.iter().find(|((p, _), _)| *p == key.0).map(|(_, g)| g.clone());
+        let grid = match (loaded, aabb) {
+            (Some(g), Some(b)) => {
+                let n = g.samples().len() as u128;
+                if n > self.samples_left() as u128 {
+                    let e = HostError::new(ErrorKind::Limit, String::new());
+                    return Err(self.budget_error(&call, Some(n), e));
+                }
+                spheretrace_field::grid_file::grid_from_samples(g.dims(), b, g.samples().to_vec())
+                    .map_err(|e| field_error("grid", name, FieldError::BadGrid(e)))?
+            }
+            _ => {
+                let limits = self.next_limits();
+                self.timed(|| spheretrace_field::load_grid_with(&key.0, aabb, &limits)).map_err(|e| {
+                    let needed = match &e {
+                        FieldError::TooLarge { samples, .. } => Some(*samples),
+                        _ => None,
+                    };
+                    self.budget_error(&call, needed, field_error("grid", name, e))
+                })?
+            }
+        };
+        let grid = self.admit(grid);
         self.grids.insert(key, grid.clone());
         Ok(grid)
     }
 
-    /// `mesh(name)` or `mesh(name, resolution)`: loads, cleans and bakes.
-    /// Returns the grid and a warning about the cleaning, if any.
+    /// `mesh(name)` or `mesh(name, resolution)`: loads, cleans and bakes,
+    /// or takes the baked grid from the disk cache. Returns the grid and a
+    /// warning about the cleaning, if any.
     pub fn mesh(&mut self, name: &str, resolution: usize) -> Result<(Arc<Grid>, Option<String>), HostError> {
         let path = self.resolve("mesh", name)?;
         let key = (path, resolution);
         if let Some(g) = self.meshes.get(&key) {
             return Ok((g.clone(), None));
         }
-        let limits = self.limits;
-        let (grid, report) = self
-            .timed(|| -> Result<_, FieldError> {
-                let (mesh, report) = spheretrace_field::load_mesh(&key.0)?;
-                let sdf = spheretrace_field::MeshSdf::new(&mesh);
-                drop(mesh);
-                let grid = spheretrace_field::mesh_to_grid(
-                    &sdf,
-                    resolution,
-                    DEFAULT_PADDING,
-                    &limits,
-                    &spheretrace_field::no_progress,
-                )?;
-                Ok((grid, report))
-            })
-            .map_err(|e| field_error("mesh", name, e))?;
-        let warning = (!report.is_clean() || report.open_edges > 0).then(|| {
-            let what = if report.is_clean() { "is not watertight" } else { "was cleaned" };
-            format!("mesh(\"{name}\") {what}: {report}")
-        });
-        let grid = Arc::new(grid);
+        let call = format!("mesh(\"{name}\", {resolution})");
+        let left = self.time_left(&call)?;
+        let limits = self.next_limits();
+        let cache_key = self.cache.as_ref().and_then(|_| cache_key(&key.0, resolution));
+        let cached = match (&self.cache, &cache_key) {
+            (Some(dir), Some(k)) => self.timed(|| crate::mesh_cache::read(dir, k, limits.max_samples)),
+            _ => None,
+        };
+        let (grid, note) = match cached {
+            Some(hit) => hit,
+            None => {
+                let start = Instant::now();
+                let stopped = AtomicBool::new(false);
+                let baked = self
+                    .timed(|| -> Result<_, FieldError> {
+                        let (mesh, report) = spheretrace_field::load_mesh(&key.0)?;
+                        let sdf = spheretrace_field::MeshSdf::new(&mesh);
+                        drop(mesh);
+                        let padded = spheretrace_field::bake::padded(sdf.bounds(), DEFAULT_PADDING);
+                        let (bounds, dims) = spheretrace_field::grid_layout(padded, resolution)?;
+                        // Past the time budget every sample is 0 and the bake
+                        // ends at once; the result is then dropped.
+                        let over = |_: usize, _: usize| {
+                            if left.is_some_and(|l| start.elapsed() > l) {
+                                stopped.store(true, Ordering::Relaxed);
+                            }
+                        };
+                        let sample = |p| if stopped.load(Ordering::Relaxed) { 0.0 } else { sdf.distance(p) };
+                        let grid = spheretrace_field::bake_fn(sample, bounds, dims, &limits, &over)?;
+                        let note = (!report.is_clean() || report.open_edges > 0).then(|| {
+                            let what = if report.is_clean() { "is not watertight" } else { "was cleaned" };
+                            format!("{what}: {report}")
+                        });
+                        Ok((grid, note))
+                    })
+                    .map_err(|e| {
+                        let needed = match &e {
+                            FieldError::GridTooLarge { dims, .. } => Some(dims.iter().map(|&d| d as u128).product()),
+                            _ => None,
+                        };
+                        self.budget_error(&call, needed, field_error("mesh", name, e))
+                    })?;
+                if stopped.load(Ordering::Relaxed) {
+                    return Err(self.out_of_time(&call));
+                }
+                if let (Some(dir), Some(k)) = (self.cache.clone(), cache_key) {
+                    if let Err(why) = crate::mesh_cache::write(&dir, &k, &baked.0, baked.1.as_deref()) {
+                        self.warn(None, &why);
+                    }
+                }
+                baked
+            }
+        };
+        let warning = note.map(|n| format!("mesh(\"{name}\") {n}"));
+        let grid = self.admit(grid);
         self.meshes.insert(key, grid.clone());
         Ok((grid, warning))
     }
@@ -203,6 +351,29 @@ impl Assets {
         }
         self.warnings.push(text);
     }
+}
+
+/// Largest mesh file hashed for the disk cache; a larger one is baked
+/// every time.
+const MAX_CACHED_MESH_FILE: u64 = 1 << 30;
+
+/// The cache key of `path` baked at `resolution`, or `None` when the file
+/// cannot be hashed (not a regular file, too large, unreadable): then the
+/// loader reports what is wrong with it.
+fn cache_key(path: &Path, resolution: usize) -> Option<[u8; 32]> {
+    use std::io::Read;
+    let file = std::fs::File::open(path).ok()?;
+    let meta = file.metadata().ok()?;
+    if !meta.is_file() || meta.len() > MAX_CACHED_MESH_FILE {
+        return None;
+    }
+    let mut bytes = Vec::new();
+    file.take(MAX_CACHED_MESH_FILE + 1).read_to_end(&mut bytes).ok()?;
+    if bytes.len() as u64 > MAX_CACHED_MESH_FILE {
+        return None;
+    }
+    let ext = path.extension().and_then(|e| e.to_str()).unwrap_or("");
+    Some(crate::mesh_cache::key(&bytes, ext, resolution, DEFAULT_PADDING))
 }
 
 const OUTSIDE_HELP: &str =

@@ -41,6 +41,7 @@ mod check;
 mod docs;
 mod error;
 mod keys;
+mod mesh_cache;
 mod registry;
 mod run;
 mod scene_fns;
@@ -60,6 +61,7 @@ pub use assets::{DEFAULT_MESH_RESOLUTION, MAX_MESH_RESOLUTION};
 pub use check::{check, CheckReport, Warning};
 pub use docs::reference_markdown;
 pub use error::{ErrorKind, SceneError};
+pub use mesh_cache::default_dir as default_mesh_cache_dir;
 pub use scene_fns::default_lights;
 /// Size limits for grids read or baked by `grid()` and `mesh()`.
 pub use spheretrace_field::Limits as GridLimits;
@@ -109,6 +111,9 @@ pub struct Limits {
     pub max_source_len: usize,
     /// Wall-clock limit for compiling and running the script.
     pub time_limit: Duration,
+    /// Wall-clock limit for reading and baking every file the scene loads
+    /// (`grid()`, `mesh()`), all together; not counted in `time_limit`.
+    pub asset_time_limit: Duration,
 }
 
 impl Default for Limits {
@@ -128,6 +133,7 @@ impl Default for Limits {
             max_script_bytes: 64 << 20,
             max_source_len: 4 << 20,
             time_limit: Duration::from_secs(5),
+            asset_time_limit: Duration::from_secs(60),
         }
     }
 }
@@ -155,6 +161,9 @@ pub struct LoadOptions {
     /// The largest grid `grid()` may load and `mesh()` may bake, in
     /// samples (default [`spheretrace_field::DEFAULT_MAX_SAMPLES`], 2·512³).
     pub grid_limits: GridLimits,
+    /// The folder where `mesh()` keeps baked meshes between loads (see
+    /// [`default_mesh_cache_dir`]); `None` bakes at every load.
+    pub mesh_cache: Option<PathBuf>,
     /// Receives `print`/`debug` output; `None` writes it to stderr
     /// (never stdout, which may carry image data).
     pub print: Option<PrintFn>,
@@ -168,6 +177,7 @@ impl std::fmt::Debug for LoadOptions {
             .field("base_dir", &self.base_dir)
             .field("allow_outside_paths", &self.allow_outside_paths)
             .field("grid_limits", &self.grid_limits)
+            .field("mesh_cache", &self.mesh_cache)
             .field("print", &self.print.as_ref().map(|_| "<fn>"))
             .finish()
     }

@@ -129,3 +129,132 @@ fn extreme_scales_keep_the_shape_or_say_why_not() {
     assert_eq!(e.column(), Some(11), "{e}");
     refused("sphere(1).scale(1e30).scale(1e30)", &opts, ErrorKind::Value, "outside the range of 32-bit floats");
 }
+
+// --- files: one budget, read once, the mesh cache ---------------------------
+
+use std::path::Path;
+
+use glam::Vec3;
+use spheretrace_field::{bake, no_progress, save_grid, BakeOptions};
+use spheretrace_scene::{load_file_detailed, GridLimits, Loaded};
+
+fn load_in(dir: &Path, script: &str, opts: &LoadOptions) -> Result<Loaded, SceneError> {
+    let path = dir.join("scene.rhai");
+    std::fs::write(&path, script).unwrap();
+    load_file_detailed(&path, opts)
+}
+
+/// The cube mesh [-1, 1]³, 12 triangles, as OBJ text.
+fn cube_obj() -> String {
+    let mut s = String::new();
+    for i in 0..8 {
+        let c = |b: usize| if i >> b & 1 == 1 { 1 } else { -1 };
+        s.push_str(&format!("v {} {} {}\n", c(0), c(1), c(2)));
+    }
+    let quads = [[0, 2, 3, 1], [4, 5, 7, 6], [0, 1, 5, 4], [2, 6, 7, 3], [0, 4, 6, 2], [1, 3, 7, 5]];
+    for q in quads {
+        s.push_str(&format!("f {} {} {}\nf {} {} {}\n", q[0] + 1, q[1] + 1, q[2] + 1, q[0] + 1, q[2] + 1, q[3] + 1));
+    }
+    s
+}
+
+/// Item 6: the same grid at 20 bounds took 20 times its memory (1.3 GB).
+/// Every grid a scene makes counts against one budget, reported with its
+/// numbers, and the file is read once.
+#[test]
+fn grids_share_one_budget_and_a_file_is_read_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let grid = bake(&spheretrace_core::sphere(1.0), &BakeOptions::new(16), &no_progress).unwrap();
+    let n = grid.samples().len();
+    save_grid(&dir.path().join("g.npy"), &grid, None).unwrap();
+    let script = |k: usize| {
+        let calls: Vec<String> =
+            (0..k).map(|i| format!("grid(\"g.npy\", [-1, -1, -1], [1, 1, {}])", 1.0 + i as f32 * 0.1)).collect();
+        format!("union([{}])", calls.join(", "))
+    };
+    let opts = LoadOptions { grid_limits: GridLimits { max_samples: 5 * n }, ..LoadOptions::default() };
+    // Five fit (the file is read by the first call; the others take its
+    // samples); twenty do not.
+    load_in(dir.path(), &script(5), &opts).unwrap();
+    let t = Instant::now();
+    let e = load_in(dir.path(), &script(20), &opts).unwrap_err();
+    assert!(t.elapsed().as_secs_f64() < 10.0);
+    assert_eq!(e.kind(), ErrorKind::Limit, "{e}");
+    let budget = format!("already hold {} of the budget of {} samples", 5 * n, 5 * n);
+    assert!(e.message().contains(&budget) && e.message().contains(&format!("needs {n} samples")), "{e}");
+    assert!(e.to_string().contains("--max-grid-samples"), "{e}");
+
+    // The samples reused at other bounds give the grid at those bounds: the
+    // baked unit sphere (bounds ±1.2), stretched to ±2.4, holds the value
+    // of the unit sphere at half the point: |0.75| - 1.
+    let two = "grid(\"g.npy\", [-1, -1, -1], [1, 1, 1]);\ngrid(\"g.npy\", [-2.4, -2.4, -2.4], [2.4, 2.4, 2.4])";
+    let l = load_in(dir.path(), two, &opts).unwrap();
+    let d = l.scene.shape.distance(Vec3::new(1.5, 0.0, 0.0));
+    assert!((d + 0.25).abs() < 0.02, "{d}");
+}
+
+/// Item 6: `mesh()` at 80 resolutions in a loop never finished; reading
+/// and baking files has one time budget, and a bake past it stops.
+#[test]
+fn mesh_bakes_share_one_time_budget() {
+    let dir = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("cube.obj"), cube_obj()).unwrap();
+    let opts = LoadOptions {
+        limits: Limits { asset_time_limit: std::time::Duration::from_millis(500), ..Limits::default() },
+        ..LoadOptions::default()
+    };
+    let t = Instant::now();
+    let e =
+        load_in(dir.path(), "let s = [];\nfor r in 2..200 { s.push(mesh(\"cube.obj\", r)); }\ns", &opts).unwrap_err();
+    assert!(t.elapsed().as_secs_f64() < 10.0, "took {:?}", t.elapsed());
+    assert_eq!(e.kind(), ErrorKind::Limit, "{e}");
+    assert!(e.message().contains("more than the limit of 0.5 s for everything one scene loads"), "{e}");
+    assert_eq!(e.line(), Some(2), "{e}");
+}
+
+/// Issue 19: `mesh()` re-baked the mesh on every load. A baked mesh is kept
+/// in the cache folder, read back on the next load (the entry is not
+/// rewritten), and a corrupt entry is ignored and replaced.
+#[test]
+fn baked_meshes_are_cached_on_disk_and_corrupt_entries_rebuilt() {
+    use std::os::unix::fs::MetadataExt;
+    let dir = tempfile::tempdir().unwrap();
+    let cache = tempfile::tempdir().unwrap();
+    std::fs::write(dir.path().join("cube.obj"), cube_obj()).unwrap();
+    let opts = LoadOptions { mesh_cache: Some(cache.path().join("sub")), ..LoadOptions::default() };
+    let script = "mesh(\"cube.obj\", 24)";
+    let entries = || -> Vec<std::path::PathBuf> {
+        std::fs::read_dir(cache.path().join("sub")).unwrap().map(|e| e.unwrap().path()).collect()
+    };
+    let probe = [Vec3::ZERO, Vec3::new(1.5, 0.2, 0.1), Vec3::new(0.3, 0.9, -0.4)];
+    let values = |l: &Loaded| probe.map(|p| l.scene.shape.distance(p));
+
+    let first = load_in(dir.path(), script, &opts).unwrap();
+    let files = entries();
+    assert_eq!(files.len(), 1, "{files:?}");
+    let inode = std::fs::metadata(&files[0]).unwrap().ino();
+
+    let second = load_in(dir.path(), script, &opts).unwrap();
+    assert_eq!(values(&first), values(&second));
+    assert_eq!(std::fs::metadata(&files[0]).unwrap().ino(), inode, "a hit must not rewrite the entry");
+
+    // Another resolution is another entry; an edited mesh another key.
+    load_in(dir.path(), "mesh(\"cube.obj\", 20)", &opts).unwrap();
+    assert_eq!(entries().len(), 2);
+
+    // Flip one sample's bits: the digest no longer matches, the entry is
+    // ignored, the mesh rebaked and the entry replaced.
+    let mut bytes = std::fs::read(&files[0]).unwrap();
+    let mid = bytes.len() / 2;
+    bytes[mid] ^= 0x40;
+    std::fs::write(&files[0], &bytes).unwrap();
+    let third = load_in(dir.path(), script, &opts).unwrap();
+    assert_eq!(values(&first), values(&third));
+    assert_ne!(std::fs::metadata(&files[0]).unwrap().ino(), inode, "the corrupt entry is replaced");
+    // A truncated entry too.
+    std::fs::write(&files[0], &bytes[..100]).unwrap();
+    assert_eq!(values(&first), values(&load_in(dir.path(), script, &opts).unwrap()));
+    assert!(std::fs::metadata(&files[0]).unwrap().len() > 100);
+    // No temporaries are left behind.
+    assert!(entries().iter().all(|p| p.extension().is_some_and(|e| e == "grid")), "{:?}", entries());
+}
