@@ -113,7 +113,7 @@ fn limits_section(s: &mut String) {
     s.push_str("disabled), and these limits (`Limits::default()`) end\n");
     s.push_str("runaway scripts with an error that names the limit:\n\n");
     s.push_str("| limit | default | what |\n|---|---|---|\n");
-    let rows: [(&str, String, &str); 11] = [
+    let rows: [(&str, String, &str); 15] = [
         (
             "max_operations",
             l.max_operations.to_string(),
@@ -128,9 +128,20 @@ fn limits_section(s: &mut String) {
         ("max_nodes", l.max_nodes.to_string(), "nodes in one shape tree (a subtree used twice counts twice)"),
         ("max_depth", l.max_depth.to_string(), "depth of a shape tree"),
         ("max_built_nodes", l.max_built_nodes.to_string(), "shape nodes and child links built over the whole run"),
+        (
+            "max_eval_cost",
+            l.max_eval_cost.to_string(),
+            "leaf evaluations per evaluation of a shape (nested `repeat`, `repeat_limited` and `polar` multiply their copies)",
+        ),
+        ("max_script_bytes", l.max_script_bytes.to_string(), "bytes held by the script's variables in all (strings, 16 per array element and map entry)"),
+        ("max_print_bytes", l.max_print_bytes.to_string(), "bytes `print` and `debug` write over the run; the rest is dropped, with a note"),
+        ("asset_time_limit", format!("{} s", l.asset_time_limit.as_secs_f64()), "wall-clock time reading and baking the scene's files, in all"),
         ("max_source_len", l.max_source_len.to_string(), "bytes of script"),
     ];
     for (name, value, what) in rows {
         let _ = writeln!(s, "| `{name}` | {value} | {what} |");
     }
+    s.push_str("\nText a script prints, and source lines quoted in errors, have terminal control characters\n");
+    s.push_str("(escape sequences, bidirectional overrides) replaced by `\u{FFFD}`; quoted lines longer than\n");
+    let _ = writeln!(s, "{} characters show a window around the error's column.", crate::error::ECHO_WIDTH);
 }
