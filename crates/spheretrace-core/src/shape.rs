@@ -309,7 +309,7 @@ fn properties(node: &Node) -> (Aabb, f32, Exactness) {
             (bb, std::f32::consts::SQRT_2 * max_l(&kids), weakest(&kids, Lipschitz))
         }
         Node::Transform { shape, inverse, factor } => {
-            let forward = inverse.inverse();
+            let forward = crate::transform::inverse_f64(inverse);
             let rigid = crate::transform::is_rigid_or_uniform(inverse);
             let own = if rigid { Exact } else { Bound };
             let _ = factor;

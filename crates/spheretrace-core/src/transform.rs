@@ -96,10 +96,7 @@ impl Shape {
         if !(smin > 0.0 && smin >= MIN_STRETCH_RATIO * smax) {
             return Err(TransformError::Singular { smallest: smin, largest: smax });
         }
-        // In f64: the determinant of a uniform scale by 1e-13 is below
-        // f32's range, which would make an f32 inverse infinite.
-        let inverse = glam::DAffine3::from_cols_array(&m.to_cols_array().map(f64::from)).inverse();
-        let inverse = Affine3A::from_cols_array(&inverse.to_cols_array().map(|x| x as f32));
+        let inverse = inverse_f64(&m);
         let factor = smin as f32;
         // Fold chains of transforms into one: f2·(f1·D(inv1·(inv2·p))).
         let (child, inverse, factor) = match self.node() {
@@ -112,6 +109,13 @@ impl Shape {
         }
         Ok(Shape::new(Node::Transform { shape: child.clone(), inverse, factor }))
     }
+}
+
+/// `m⁻¹`, computed in f64: the determinant of a uniform scale by 1e-13
+/// (or 1e13) leaves f32's range, which would make an f32 inverse infinite.
+pub(crate) fn inverse_f64(m: &Affine3A) -> Affine3A {
+    let inverse = glam::DAffine3::from_cols_array(&m.to_cols_array().map(f64::from)).inverse();
+    Affine3A::from_cols_array(&inverse.to_cols_array().map(|x| x as f32))
 }
 
 /// The smallest ratio of a transform's smallest to largest stretch

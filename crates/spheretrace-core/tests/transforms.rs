@@ -231,6 +231,8 @@ fn tiny_and_huge_uniform_scales_keep_the_shape() {
         let at = t.distance(Vec3::new(2.0 * s, 0.0, 0.0));
         assert!((at - s).abs() <= 1e-5 * s, "scale {s}: D(2s, 0, 0) = {at}");
         assert_eq!(sphere(1.0).scale(s).distance(Vec3::ZERO), inside, "scale() and try_transform agree at {s}");
+        let b = t.bounds();
+        assert!((b.max.x - s).abs() <= 1e-5 * s && (b.min.x + s).abs() <= 1e-5 * s, "scale {s}: bounds {b:?}");
     }
 }
 

@@ -50,6 +50,12 @@ impl State {
                 l.max_nodes
             )));
         }
+        let lip = shape.lipschitz();
+        if !lip.is_finite() {
+            return Err(HostError::value(format!(
+                "the result's Lipschitz bound is {lip} (the marcher's steps would be zero): the parameters are too large for the shape's size"
+            )));
+        }
         let cost = shape.eval_cost();
         if l.max_eval_cost > 0 && cost > l.max_eval_cost as f64 {
             let chain: Vec<String> = shape.cost_chain().into_iter().map(copies_name).collect();
