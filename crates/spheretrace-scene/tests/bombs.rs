@@ -38,8 +38,8 @@ fn nested_repetitions_are_refused_at_the_call_that_multiplies_them() {
     assert_eq!((e.line(), e.column()), (Some(1), Some(55)), "{e}");
     assert!(e.to_string().contains("nested repetitions multiply"), "{e}");
 
-    let fifty = format!("let s = sphere(0.2);\nfor i in 0..50 {{ s = s.repeat([1, 1, 1]); }}\ns");
-    let e = refused(&fifty, &opts, ErrorKind::Limit, "repeat([1, 1, 1]) of repeat([1, 1, 1])");
+    let fifty = "let s = sphere(0.2);\nfor i in 0..50 { s = s.repeat([1, 1, 1]); }\ns";
+    let e = refused(fifty, &opts, ErrorKind::Limit, "repeat([1, 1, 1]) of repeat([1, 1, 1])");
     assert_eq!(e.line(), Some(2), "{e}");
 
     let eight = "let s = sphere(0.2);\nfor i in 0..8 { s = s.repeat_limited([1, 1, 1], [3, 3, 3]); }\ns";

@@ -96,7 +96,7 @@ const POINTS: [Vec3; 4] = [Vec3::ZERO, Vec3::new(0.3, -2.0, 5.0), Vec3::new(1e6,
 
 /// The call text of one overload with random arguments.
 fn call(sig: &str, rng: &mut Rng) -> String {
-    if let Some((_, op)) = sig.strip_prefix("a ").and_then(|r| r.split_once(' ')).map(|(o, _)| ((), o)) {
+    if let Some(op) = sig.strip_prefix("a ").and_then(|r| r.strip_suffix(" b")) {
         return format!("({}) {op} ({})", rng.pick(RECEIVERS), rng.pick(ARGS));
     }
     let (head, params) = sig.split_once('(').unwrap_or((sig, ")"));
@@ -105,7 +105,7 @@ fn call(sig: &str, rng: &mut Rng) -> String {
     // Variadic shapes, and sometimes one argument too few or too many.
     if params.ends_with("...") {
         n = (rng.next() % 5) as usize;
-    } else if rng.next() % 8 == 0 {
+    } else if rng.next().is_multiple_of(8) {
         n = (n + 1).saturating_sub((rng.next() % 3) as usize);
     }
     let args: Vec<&str> = (0..n).map(|_| rng.pick(ARGS)).collect();
@@ -127,7 +127,7 @@ fn every_function_with_odd_arguments_errors_cleanly() {
         for _ in 0..16 {
             let c = call(sig, &mut rng);
             // The call alone, and its value used as a shape.
-            for src in [format!("{c}"), format!("let v = {c};\nsphere(1) | v")] {
+            for src in [c.clone(), format!("let v = {c};\nsphere(1) | v")] {
                 calls += 1;
                 let t = Instant::now();
                 let result = load_str(&src, "fuzz.rhai", &opts);
