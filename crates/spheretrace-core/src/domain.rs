@@ -8,12 +8,28 @@
 //!
 //! Twist and bend are not distance-preserving: inside a cylinder of radius R
 //! around their axis they stretch space by at most a factor `s(kR)`, so
-//! their Lipschitz factor is `s(kR)`, with R taken from the child's bounding
-//! box. Outside that cylinder the stretch would be larger, so there the field
-//! is continued by `sqrt((L·d)² + F(p')²)`, where `p'` is the nearest point of
-//! the cylinder and `d = |p - p'|`. For a convex region every point of the
-//! solid `s` satisfies `|p - s|² >= d² + |p' - s|²`, so the continuation
-//! stays below `L` times the true distance.
+//! their Lipschitz factor is `L = L_child·s(kR)`, with R taken from the
+//! child's bounding box. Outside that cylinder the stretch would be larger,
+//! so there the field is continued by `sqrt(d² + F(p')²)`, where `p'` is
+//! the nearest point of the cylinder, `d = |p - p'|` and `F(p')` the
+//! twisted child's value there. The cylinder is convex and holds the solid,
+//! so every point `s` of the solid satisfies `|p - s|² >= d² + |p' - s|²`;
+//! with `F(p') <= L·|p' - s|` this gives `sqrt(d² + F(p')²) <= L·|p - s|`:
+//! the continuation divided by `L` is a lower bound of the distance, and far
+//! from the cylinder it tends to `d`, at most the true distance. It is
+//! `L`-Lipschitz because the gradients of `d` and of `F(p')` are orthogonal
+//! (moving along `p - p'` does not move `p'`).
+//!
+//! A twist or bend by 0 is the identity: the child's own field, bounds,
+//! Lipschitz factor and exactness.
+//!
+//! # Values that are bounds only after division by L
+//! Inside the cylinder a twisted or bent field is the child's value at the
+//! mapped point, which can exceed the true distance (by up to the factor
+//! `L`) because the map bends straight paths; likewise displacement and
+//! chamfers. What every node guarantees is `D(p)/L <= distance(p)` with `L`
+//! the tree's [`Shape::lipschitz`], which is what the marcher steps by and
+//! what `spheretrace eval --normalized` reports.
 
 use glam::{Vec2, Vec3};
 
@@ -44,7 +60,12 @@ pub struct Stretch {
 }
 
 impl Stretch {
-    fn new(axis: usize, child: Aabb, factor_of: impl Fn(f32) -> f32) -> Stretch {
+    fn new(axis: usize, child: Aabb, k: f32, factor_of: impl Fn(f32) -> f32) -> Stretch {
+        if k == 0.0 {
+            // The identity: no region to leave, nothing stretched.
+            let inf = f32::INFINITY;
+            return Stretch { axis, radius: inf, lo: -inf, hi: inf, factor: 1.0, region: child, bounded: true };
+        }
         if child.is_empty() {
             // An empty solid lies inside any region; use a point.
             let region = Aabb::new(Vec3::ZERO, Vec3::ZERO);
@@ -179,17 +200,18 @@ impl Pattern {
 
 impl Shape {
     /// Twists the shape about the y axis by `k` radians per unit of y
-    /// (right-handed). Not a bound; Lipschitz factor `s(k·R)`, see the
-    /// module docs.
+    /// (right-handed). Not a bound (a bound after division by the Lipschitz
+    /// factor `s(k·R)`), see the module docs; `twist(0)` is the identity.
     pub fn twist(&self, k: f32) -> Shape {
-        let stretch = Stretch::new(1, self.bounds(), |r| twist_stretch(k, r));
+        let stretch = Stretch::new(1, self.bounds(), k, |r| twist_stretch(k, r));
         Shape::new(Node::Twist { shape: self.clone(), k, stretch })
     }
 
     /// Bends the shape in the xy plane by `k` radians per unit of x
-    /// (Quilez's cheap bend). Not a bound; Lipschitz factor `1 + |k|·R`.
+    /// (Quilez's cheap bend). Not a bound (a bound after division by the
+    /// Lipschitz factor `1 + |k|·R`); `bend(0)` is the identity.
     pub fn bend(&self, k: f32) -> Shape {
-        let stretch = Stretch::new(2, self.bounds(), |r| bend_stretch(k, r));
+        let stretch = Stretch::new(2, self.bounds(), k, |r| bend_stretch(k, r));
         Shape::new(Node::Bend { shape: self.clone(), k, stretch })
     }
 

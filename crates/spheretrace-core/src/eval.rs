@@ -1,6 +1,11 @@
 //! The reference evaluator: a direct recursive interpreter of the shape
 //! tree. It is the oracle that faster evaluators are checked against, so it
 //! favours clarity over speed.
+//!
+//! A point with a NaN coordinate has the distance NaN in every evaluator
+//! (this one, the compiled program's single points, chunks and batches):
+//! the primitives' `max`/`min` would otherwise drop the NaN and give a
+//! plausible number.
 
 use glam::Vec3;
 
@@ -17,13 +22,21 @@ pub struct Sample {
 }
 
 impl Shape {
-    /// The signed distance (or bound, see [`Shape::exactness`]) at `p`.
+    /// The signed distance (or bound, see [`Shape::exactness`]) at `p`;
+    /// NaN where a coordinate of `p` is NaN.
     pub fn distance(&self, p: Vec3) -> f32 {
+        if p.is_nan() {
+            return f32::NAN;
+        }
         eval::<false>(self, p).distance
     }
 
-    /// The distance at `p` and the material of the deciding surface.
+    /// The distance at `p` and the material of the deciding surface
+    /// (NaN and no material where a coordinate of `p` is NaN).
     pub fn sample(&self, p: Vec3) -> Sample {
+        if p.is_nan() {
+            return Sample { distance: f32::NAN, material: None };
+        }
         eval::<true>(self, p)
     }
 
@@ -185,6 +198,9 @@ fn eval<const M: bool>(shape: &Shape, p: Vec3) -> Sample {
             x
         }
         Node::Twist { shape, k, stretch } | Node::Bend { shape, k, stretch } => {
+            if *k == 0.0 {
+                return eval::<M>(shape, p);
+            }
             let twist = stretch.axis == 1;
             let map = |q: Vec3| -> Vec3 {
                 if twist {
@@ -199,9 +215,11 @@ fn eval<const M: bool>(shape: &Shape, p: Vec3) -> Sample {
             if dist == 0.0 {
                 return eval::<M>(shape, map(p));
             }
+            // The continuation outside the stretch's region (module docs
+            // of `domain`); `dist + F` where the region's edge is inside
+            // (only for an assumed radius) keeps it continuous.
             let mut x = eval::<M>(shape, map(q));
-            let ld = shape.lipschitz() * stretch.factor * dist;
-            x.distance = if x.distance >= 0.0 { ld.hypot(x.distance) } else { ld + x.distance };
+            x.distance = if x.distance >= 0.0 { dist.hypot(x.distance) } else { dist + x.distance };
             x
         }
         Node::Repeat { shape, period } => repeat::<M>(shape, p, *period, None),

@@ -28,6 +28,9 @@ impl Shape {
     /// `(D(p), ∇D(p))`: the distance and [`Shape::gradient`] in one walk
     /// of the tree. The distance is [`Shape::distance`]'s.
     pub fn distance_and_gradient(&self, p: Vec3, delta: f32) -> (f32, Vec3) {
+        if p.is_nan() {
+            return (f32::NAN, Vec3::NAN);
+        }
         gradient(self, p, delta)
     }
 

@@ -287,6 +287,9 @@ fn properties(node: &Node) -> (Aabb, f32, Exactness) {
             let _ = factor;
             (shape.bounds().transformed(&forward), shape.lipschitz(), weakest(&kids, own))
         }
+        Node::Twist { shape, k, .. } | Node::Bend { shape, k, .. } if *k == 0.0 => {
+            (shape.bounds(), shape.lipschitz(), shape.exactness())
+        }
         Node::Twist { shape, stretch, .. } | Node::Bend { shape, stretch, .. } => {
             (stretch.region, shape.lipschitz() * stretch.factor, Lipschitz)
         }

@@ -313,3 +313,33 @@ fn primitive_gradients_are_the_scalar_central_differences_bit_for_bit() {
         }
     }
 }
+
+/// `box(1,1,1)` at (NaN, 0, 0) gave -1.0, "inside": the primitives' `max`
+/// dropped the NaN. A NaN coordinate gives NaN in every evaluator, on
+/// primitives and on trees, in any lane of a chunk or batch; infinite
+/// coordinates still give numbers.
+#[test]
+fn nan_points_give_nan_in_every_evaluator() {
+    let mut rng = Rng::new(19);
+    let mut shapes = primitives();
+    shapes.extend((0..40).map(|t| tree(&mut rng, 1 + t % 3)));
+    let nan = f32::NAN;
+    let mut pts = points(&mut rng, 21, 2.0);
+    for (i, p) in [Vec3::new(nan, 0.0, 0.0), Vec3::new(0.0, nan, 0.0), Vec3::new(0.3, 0.1, nan), Vec3::NAN]
+        .into_iter()
+        .enumerate()
+    {
+        pts.insert(3 + 5 * i, p);
+    }
+    for s in &shapes {
+        for (name, eval) in evaluators() {
+            for (p, d) in pts.iter().zip(eval(s, &pts)) {
+                assert_eq!(p.is_nan(), d.is_nan(), "{name} gives {d} at {p}\n{s:?}");
+            }
+        }
+        assert!(s.distance_and_gradient(Vec3::new(nan, 0.0, 0.0), 1e-3).0.is_nan());
+        assert!(s.sample(Vec3::new(0.0, 0.0, nan)).distance.is_nan());
+    }
+    assert!(cuboid(Vec3::ONE).distance(Vec3::new(nan, 0.0, 0.0)).is_nan());
+    assert!(!cuboid(Vec3::ONE).distance(Vec3::new(f32::INFINITY, 0.0, 0.0)).is_nan());
+}

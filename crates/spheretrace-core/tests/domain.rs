@@ -135,6 +135,52 @@ fn twist_rotates_each_slice_right_handedly() {
     }
 }
 
+/// `sphere(0.5).twist(0)` evaluated to 1.3094 at (0, 0, 2), not 1.5: the
+/// continuation outside the twist's cylinder ran even for k = 0.
+#[test]
+fn twist_and_bend_by_zero_are_the_identity() {
+    let ball = sphere(0.5);
+    assert_eq!(ball.twist(0.0).distance(Vec3::new(0.0, 0.0, 2.0)), 1.5);
+    let bar = cuboid(Vec3::new(1.0, 2.0, 0.1)).translate(0.3, 0.0, -0.2);
+    let mut rng = Rng::new(14);
+    for s in [bar.twist(0.0), bar.bend(0.0), ball.bend(0.0)] {
+        let child = s.children()[0].clone();
+        assert_eq!(s.lipschitz(), child.lipschitz());
+        assert_eq!(s.exactness(), child.exactness());
+        assert_eq!(s.bounds(), child.bounds());
+        for _ in 0..500 {
+            let p = rng.vec3(-6.0, 6.0);
+            assert_eq!(s.distance(p), child.distance(p), "at {p}");
+        }
+    }
+}
+
+/// Twisted and bent fields gave `L·d` far from the shape, above the true
+/// distance: a sphere twisted about its own axis (or bent about z) is the
+/// same sphere, and its field must not exceed the sphere's distance
+/// anywhere, for any k.
+#[test]
+fn twisted_and_bent_fields_stay_below_the_true_distance_away_from_the_shape() {
+    let ball = sphere(0.5);
+    let mut rng = Rng::new(15);
+    for k in [0.3f32, 1.0, 3.2, 6.0, -4.0] {
+        for s in [ball.twist(k), ball.bend(k)] {
+            assert!(s.lipschitz() > 1.0);
+            for _ in 0..2000 {
+                let p = rng.vec3(-8.0, 8.0);
+                let (got, exact) = (s.distance(p), p.length() - 0.5);
+                assert!(got <= exact + 1e-5, "k = {k}: {got} > {exact} at {p}");
+                // Not needlessly small either: `sqrt(d² + e²)` with
+                // `d + e >= exact` is at least `exact/√2`.
+                assert!(got >= exact * std::f32::consts::FRAC_1_SQRT_2 - 1e-5, "k = {k}: {got} at {p}");
+            }
+            // Far away the value tends to the distance, not L times it.
+            let far = Vec3::new(0.0, 0.0, 100.0);
+            assert!((s.distance(far) - 99.5).abs() < 0.5, "k = {k}: {}", s.distance(far));
+        }
+    }
+}
+
 #[test]
 fn bend_keeps_the_origin_slice() {
     let bar = cuboid(Vec3::new(2.0, 0.1, 0.3));

@@ -153,6 +153,8 @@ fn node_warnings(s: &Shape, path: &str, add: &mut impl FnMut(&str, String)) {
                 ),
             );
         }
+        // A twist or bend by 0 is the identity.
+        Node::Twist { k, .. } | Node::Bend { k, .. } if *k == 0.0 => {}
         Node::Twist { k, stretch, .. } | Node::Bend { k, stretch, .. } => {
             let (what, axis) = if matches!(s.node(), Node::Twist { .. }) { ("twist", "y") } else { ("bend", "z") };
             add(

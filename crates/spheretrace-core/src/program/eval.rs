@@ -109,6 +109,9 @@ impl Evaluator {
     /// The program's distance at `p`.
     pub fn eval_point(&mut self, program: &Program, p: Vec3) -> f32 {
         self.evaluations += 1;
+        if p.is_nan() {
+            return f32::NAN;
+        }
         let prog = &program.0;
         // A single primitive on the input point (most children of a
         // scene's top-level union): the loop's own formula, without the
@@ -217,14 +220,14 @@ impl Evaluator {
         self.evaluations += LANES as u64;
         let prog = &program.0;
         if let Some(r) = lanes::run_single(&prog.instrs, &p) {
-            return r;
+            return lanes::nan_where_nan(&p, r);
         }
         if self.lane_points.len() < prog.point_regs || self.lane_values.len() < prog.value_regs {
             self.reserve(program);
         }
         self.lane_points[0] = p;
         lanes::run_chunk(&prog.instrs, &mut self.lane_points, &mut self.lane_values);
-        self.lane_values[prog.output as usize]
+        lanes::nan_where_nan(&p, self.lane_values[prog.output as usize])
     }
 
     /// Evaluates a batch in structure-of-arrays form:

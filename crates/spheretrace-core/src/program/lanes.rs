@@ -195,6 +195,19 @@ pub(super) fn run_single(instrs: &[Instr], p: &LanePoint) -> Option<Lane> {
     }
 }
 
+/// `r` with NaN in every lane whose input point has a NaN coordinate (see
+/// [`crate::eval`]): a select per lane, which vectorises.
+#[inline(always)]
+pub(super) fn nan_where_nan(p: &LanePoint, r: Lane) -> Lane {
+    let mut out = r;
+    for l in 0..LANES {
+        // `|` rather than `||` keeps it branch-free.
+        let nan = p[0][l].is_nan() | p[1][l].is_nan() | p[2][l].is_nan();
+        out[l] = if nan { f32::NAN } else { r[l] };
+    }
+    out
+}
+
 /// Chunks per block of [`run_all`]: each instruction runs over the whole
 /// block before the next, so its dispatch is paid once per 256 points.
 pub(super) const BLOCK: usize = 32;
@@ -356,7 +369,8 @@ pub(super) fn run_all(
         for c in 0..chunks {
             let k = c * LANES;
             let m = (len - k).min(LANES);
-            out[start + k..start + k + m].copy_from_slice(&values[output * BLOCK + c][..m]);
+            let v = nan_where_nan(&points[c], values[output * BLOCK + c]);
+            out[start + k..start + k + m].copy_from_slice(&v[..m]);
         }
         start += len;
     }
