@@ -7,7 +7,7 @@ use std::path::{Path, PathBuf};
 use glam::Vec3;
 use spheretrace_core::{cuboid, sphere, Shape};
 use spheretrace_field::mesh::icosphere;
-use spheretrace_field::{load_mesh, mesh_to_grid, no_progress, FieldError, Limits, Mesh, MeshSdf};
+use spheretrace_field::{load_mesh, mesh_to_grid, no_progress, FieldError, Limits, Mesh, MeshSdf, Winding};
 
 /// The box [-h, h]³ with each face split into n × n quads (2 triangles each).
 fn cube_mesh(h: Vec3, n: usize) -> (Vec<Vec3>, Vec<[usize; 3]>) {
@@ -302,4 +302,66 @@ fn mesh_grid_in_csg_with_analytic_shapes() {
     let cut = ball.difference(&cuboid(Vec3::splat(0.5)).translate(1.0, 0.0, 0.0));
     assert!(cut.distance(Vec3::new(0.8, 0.0, 0.0)) > 0.0);
     assert!(cut.distance(Vec3::new(-0.8, 0.0, 0.0)) < 0.0);
+}
+
+/// A tetrahedron, its faces counter-clockwise seen from outside.
+fn tetrahedron() -> (Vec<Vec3>, Vec<[usize; 3]>) {
+    let v = vec![
+        Vec3::new(-0.5, -0.4, -0.3),
+        Vec3::new(0.7, -0.4, -0.3),
+        Vec3::new(-0.5, 0.8, -0.3),
+        Vec3::new(-0.5, -0.4, 0.9),
+    ];
+    (v, vec![[0, 2, 1], [0, 1, 3], [0, 3, 2], [1, 2, 3]])
+}
+
+/// An STL tetrahedron with inward normals imported with "4 of 4 triangles
+/// kept" and no inside (the winding number −1 there, the grid's minimum
+/// positive). A mesh reversed as a whole is flipped and says so; the same
+/// file outward gives the same field.
+#[test]
+fn reversed_winding_is_detected_and_flipped() {
+    let dir = tempfile::tempdir().unwrap();
+    let (v, f) = tetrahedron();
+    let inward: Vec<[usize; 3]> = f.iter().map(|&[a, b, c]| [a, c, b]).collect();
+    write_stl(&tmp(&dir, "out.stl"), &v, &f);
+    write_stl(&tmp(&dir, "in.stl"), &v, &inward);
+    write_obj(&tmp(&dir, "in.obj"), &v, &inward);
+    let (outward, report) = load_mesh(&tmp(&dir, "out.stl")).unwrap();
+    assert_eq!(report.winding, Winding::Outward, "{report}");
+    assert_eq!(report.notice(), None, "{report}");
+    let want = MeshSdf::new(&outward);
+    let inside = Vec3::new(-0.3, -0.2, -0.1);
+    assert!(want.distance(inside) < 0.0);
+    for name in ["in.stl", "in.obj"] {
+        let (mesh, report) = load_mesh(&tmp(&dir, name)).unwrap();
+        assert_eq!(report.winding, Winding::Reversed, "{name}: {report}");
+        assert_eq!(report.notice(), Some("was wound inside out"));
+        assert!(
+            report.to_string().contains("reversed winding (inward normals, no inside): every triangle flipped"),
+            "{report}"
+        );
+        let sdf = MeshSdf::new(&mesh);
+        assert!(sdf.winding_number(inside) > 0.99, "{name}: {}", sdf.winding_number(inside));
+        for p in points(500, 5, -1.0, 1.0) {
+            assert_eq!(sdf.distance(p), want.distance(p), "{name} at {p}");
+        }
+        let grid = mesh_to_grid(&sdf, 16, 0.1, &Limits::default(), &no_progress).unwrap();
+        assert!(grid.samples().iter().any(|&d| d < 0.0), "{name}: the grid has an inside");
+    }
+}
+
+/// Mixed winding (one face of the tetrahedron turned round) is reported
+/// with the edges that disagree, and the mesh is left as it is.
+#[test]
+fn mixed_winding_is_reported() {
+    let dir = tempfile::tempdir().unwrap();
+    let (v, mut f) = tetrahedron();
+    f[3] = [1, 3, 2];
+    write_stl(&tmp(&dir, "mixed.stl"), &v, &f);
+    let (mesh, report) = load_mesh(&tmp(&dir, "mixed.stl")).unwrap();
+    assert_eq!(report.winding, Winding::Mixed { edges: 3 }, "{report}");
+    assert_eq!(report.notice(), Some("has mixed winding"));
+    assert!(report.to_string().contains("mixed winding: 3 edges join triangles wound opposite ways"), "{report}");
+    assert_eq!(mesh.triangles[3], [v[1], v[3], v[2]]);
 }

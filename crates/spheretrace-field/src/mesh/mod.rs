@@ -4,7 +4,9 @@
 //! into a triangle soup, cleaning it: triangles with a NaN or infinite
 //! vertex, an index past the vertex list, or (near) zero area are dropped
 //! and counted in a [`MeshReport`], which the caller shows the user. A mesh
-//! with no triangle left is an error. PLY is not read: the maintained PLY
+//! with no triangle left is an error. A mesh wound the wrong way round as a
+//! whole (inward normals) is flipped, and one whose neighbouring triangles
+//! disagree is reported ([`Winding`]). PLY is not read: the maintained PLY
 //! crate needs a newer Rust than this workspace's minimum.
 //!
 //! [`MeshSdf`] is the signed distance: the exact unsigned distance to the
@@ -36,6 +38,7 @@
 //! need a finer grid (silhouette pixels differ at 64³).
 
 mod bvh;
+mod orient;
 mod sdf;
 
 use std::collections::HashMap;
@@ -45,6 +48,7 @@ use std::path::Path;
 use glam::Vec3;
 use spheretrace_core::Aabb;
 
+pub use orient::Winding;
 pub use sdf::{mesh_to_grid, MeshSdf};
 
 use crate::error::{io, FieldError, Result};
@@ -72,6 +76,8 @@ pub struct MeshReport {
     /// surface (0 for a closed mesh). Informational: the winding-number
     /// sign tolerates small holes.
     pub open_edges: usize,
+    /// How the triangles were wound; a reversed mesh has been flipped.
+    pub winding: Winding,
 }
 
 impl MeshReport {
@@ -83,6 +89,23 @@ impl MeshReport {
     /// Triangles dropped in all.
     pub fn dropped(&self) -> usize {
         self.non_finite + self.degenerate + self.bad_index
+    }
+
+    /// What a user should be told about the mesh, in a few words (`None`
+    /// for a clean, closed, outward mesh); [`MeshReport`]'s `Display` says
+    /// the rest.
+    pub fn notice(&self) -> Option<&'static str> {
+        if !self.is_clean() {
+            Some("was cleaned")
+        } else if let Winding::Mixed { .. } = self.winding {
+            Some("has mixed winding")
+        } else if self.winding == Winding::Reversed {
+            Some("was wound inside out")
+        } else if self.open_edges > 0 {
+            Some("is not watertight")
+        } else {
+            None
+        }
     }
 }
 
@@ -105,16 +128,27 @@ impl fmt::Display for MeshReport {
         if self.open_edges > 0 {
             write!(f, "; {} open edges (not watertight)", self.open_edges)?;
         }
+        match self.winding {
+            Winding::Outward => {}
+            Winding::Reversed => {
+                write!(f, "; reversed winding (inward normals, no inside): every triangle flipped")?
+            }
+            Winding::Mixed { edges } => write!(
+                f,
+                "; mixed winding: {edges} edges join triangles wound opposite ways, so the inside may be wrong (make the normals consistent in a mesh editor)"
+            )?,
+        }
         Ok(())
     }
 }
 
 impl Mesh {
-    /// Builds a cleaned mesh from indexed triangles, reporting what was
-    /// dropped (see the module docs).
+    /// Builds a cleaned, outward-wound mesh from indexed triangles,
+    /// reporting what was dropped or flipped (see the module docs).
     pub fn from_indexed(vertices: &[Vec3], triangles: &[[usize; 3]]) -> (Mesh, MeshReport) {
         let mut report = MeshReport { read: triangles.len(), ..MeshReport::default() };
         let mut out = Vec::with_capacity(triangles.len());
+        let mut kept = Vec::with_capacity(triangles.len());
         let mut edges: HashMap<(usize, usize), u32> = HashMap::new();
         for t in triangles {
             if t.iter().any(|&i| i >= vertices.len()) {
@@ -135,9 +169,11 @@ impl Mesh {
                 *edges.entry((a.min(b), a.max(b))).or_default() += 1;
             }
             out.push(v);
+            kept.push(*t);
         }
         report.kept = out.len();
         report.open_edges = edges.values().filter(|&&n| n == 1).count();
+        report.winding = orient::orient(&mut out, &kept);
         (Mesh { triangles: out }, report)
     }
 
