@@ -25,7 +25,9 @@ pub fn bake(job: &BakeJob) -> Result<()> {
 
 pub fn import(job: &ImportJob) -> Result<()> {
     let (mesh, report) = spheretrace_field::load_mesh(&job.mesh)?;
-    if !job.quiet || !report.is_clean() {
+    // Dropped triangles and a winding turned round are shown even with
+    // --quiet: they change the grid.
+    if !job.quiet || !report.is_clean() || report.winding != spheretrace_field::Winding::Outward {
         eprintln!("spheretrace: {}: {report}", job.mesh.display());
     }
     let sdf = spheretrace_field::MeshSdf::new(&mesh);

@@ -68,14 +68,29 @@ pub const MAX_RESOLUTION: usize = 4096;
 /// `spheretrace eval`.
 pub struct EvalJob {
     pub scene: Scene,
-    pub points: PathBuf,
+    /// The points, read and checked (every coordinate finite).
+    pub points: Vec<[f64; 3]>,
     pub output: PathBuf,
+    /// `--normalized`: divide by the shape's Lipschitz bound.
+    pub normalized: bool,
+    /// `--gradient`: write (D, ∇D) rows.
+    pub gradient: bool,
 }
 
 /// `spheretrace check`.
 pub struct CheckJob {
     pub scene_name: String,
     pub scene: Scene,
+    /// Warnings the script's load raised, as `file:line: warning: ...`.
+    pub load_warnings: Vec<String>,
+}
+
+/// `render --watch`: the scene file, the `--set` values to reload it
+/// with, and the files its last successful load read (grids, meshes).
+pub struct Watch {
+    pub path: PathBuf,
+    pub sets: Vec<String>,
+    pub files: Vec<PathBuf>,
 }
 
 /// `spheretrace render`.
@@ -93,8 +108,8 @@ pub struct RenderJob {
     pub march: Option<spheretrace_render::MarchMode>,
     pub engine: Option<spheretrace_render::Engine>,
     pub pruning: Option<bool>,
-    /// `--watch`: the scene file to poll, with the `--set` values to reload it with.
-    pub watch: Option<(PathBuf, Vec<String>)>,
+    /// `--watch`: what to poll and how to reload.
+    pub watch: Option<Watch>,
 }
 
 /// One `--aov NAME=FILE`.
@@ -160,7 +175,7 @@ impl RenderJob {
             if spheretrace_render::scenes::builtin(&scene_name).is_some() || !path.is_file() {
                 bail!("--watch needs a scene file to watch; '{scene_name}' is not one");
             }
-            Some((path, args.params.set.clone()))
+            Some(Watch { path, sets: args.params.set.clone(), files: Vec::new() })
         } else {
             None
         };
@@ -169,7 +184,15 @@ impl RenderJob {
         }
         // With --watch a broken script at start is reported by the watch
         // loop, which keeps waiting for a fix.
-        let scene = match load_scene(&scene_name, &args.params.set) {
+        let mut watch = watch;
+        let loaded = match &mut watch {
+            Some(w) => crate::scene_arg::load_scene_file_detailed(&w.path, &w.sets).map(|l| {
+                w.files = l.files;
+                l.scene
+            }),
+            None => load_scene(&scene_name, &args.params.set),
+        };
+        let scene = match loaded {
             Ok(scene) => scene,
             Err(e) if watch.is_some() && e.downcast_ref::<crate::scene_arg::ScriptError>().is_some() => {
                 crate::print_error(&e);
@@ -277,14 +300,24 @@ impl EvalJob {
         }
         let scene = load_scene(&args.scene, &args.params.set)?;
         output::check_writable(&args.output)?;
-        Ok(EvalJob { scene, points: args.points, output: args.output })
+        let points = crate::eval_cmd::read_points(&args.points)
+            .with_context(|| format!("--points {}", args.points.display()))?;
+        Ok(EvalJob { scene, points, output: args.output, normalized: args.normalized, gradient: args.gradient })
     }
 }
 
 impl CheckJob {
     fn from_args(args: CheckArgs) -> Result<CheckJob> {
-        let scene = load_scene(&args.scene, &args.params.set)?;
-        Ok(CheckJob { scene_name: args.scene, scene })
+        // A script's load warnings (a mesh cleaned or turned round) join
+        // the report.
+        let (scene, load_warnings) = match Path::new(&args.scene) {
+            p if spheretrace_render::scenes::builtin(&args.scene).is_none() && p.is_file() => {
+                let l = crate::scene_arg::load_scene_file_detailed(p, &args.params.set)?;
+                (l.scene, l.warnings)
+            }
+            _ => (load_scene(&args.scene, &args.params.set)?, Vec::new()),
+        };
+        Ok(CheckJob { scene_name: args.scene, scene, load_warnings })
     }
 }
 

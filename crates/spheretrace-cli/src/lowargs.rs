@@ -58,7 +58,15 @@ pub enum Command {
     /// Evaluate a scene's distance field at points from a .npy file.
     #[command(long_about = "Evaluate a scene's distance field at points: reads an (N, 3) float32 or \
         float64 .npy array of points and writes an (N) float32 .npy array of signed distances \
-        (negative inside), for sampling SDFs, e.g. to train neural fields.")]
+        (negative inside), for sampling SDFs, e.g. to train neural fields.\n\n\
+        The values are the field the renderer marches. Where the scene's exactness (see \
+        `spheretrace check`) is \"not a bound\" (twist, bend, displace, chamfers, grids with \
+        L > 1), a value can exceed the true distance by up to the Lipschitz bound L; only D/L is \
+        a bound. --normalized writes D/L, a lower bound of the true distance for every scene. \
+        --gradient writes an (N, 4) array instead, rows (D, dD/dx, dD/dy, dD/dz), the gradient \
+        taken through the shape tree (central differences with the scene's normal step where a \
+        node needs them). A row of the points with a NaN or infinite coordinate is an error \
+        that names the row.")]
     Eval(EvalArgs),
     /// Check a scene: tree size, bounding box, Lipschitz bound and warnings.
     #[command(long_about = "Parse a scene and report its shape-tree size, bounding box, Lipschitz \
@@ -193,9 +201,17 @@ pub struct EvalArgs {
     #[arg(long, value_name = "IN.npy")]
     pub points: PathBuf,
 
-    /// Output distances: an (N) float32 .npy array, written atomically.
+    /// Output distances: an (N) float32 .npy array, written atomically ((N, 4) with --gradient).
     #[arg(short = 'o', long = "output", value_name = "OUT.npy")]
     pub output: PathBuf,
+
+    /// Divide the values (and gradients) by the scene's Lipschitz bound L: a lower bound of the true distance even where the field is not one.
+    #[arg(long)]
+    pub normalized: bool,
+
+    /// Also write the gradient: an (N, 4) float32 array with rows (D, dD/dx, dD/dy, dD/dz).
+    #[arg(long)]
+    pub gradient: bool,
 
     #[command(flatten)]
     pub params: ParamArgs,

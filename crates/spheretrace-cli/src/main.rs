@@ -73,7 +73,12 @@ fn run(hi: HiArgs) -> anyhow::Result<()> {
             Ok(out.flush()?)
         }
         HiArgs::Check(job) => {
-            let report = spheretrace_scene::check(&job.scene);
+            let mut report = spheretrace_scene::check(&job.scene);
+            report.warnings.extend(job.load_warnings.iter().map(|w| spheretrace_scene::Warning {
+                path: String::new(),
+                message: w.replacen(": warning: ", ": ", 1),
+                count: 1,
+            }));
             let mut out = io::stdout().lock();
             writeln!(out, "scene: {}", job.scene_name)?;
             let text = report.to_string();

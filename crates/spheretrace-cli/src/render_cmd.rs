@@ -1,52 +1,69 @@
 //! `spheretrace render`: render, then write the image and the AOVs.
 
-use std::path::Path;
+use std::path::{Path, PathBuf};
 use std::time::{Duration, Instant, SystemTime};
 
 use anyhow::{Context, Result};
 use spheretrace_render::{output, render, Scene};
 
-use crate::hiargs::RenderJob;
+use crate::hiargs::{RenderJob, Watch};
 use crate::progress::Progress;
 use crate::report;
 
 pub fn run(job: &RenderJob) -> Result<()> {
     match &job.watch {
         None => render_once(job, &job.scene),
-        Some((path, sets)) => watch(job, path, sets),
+        Some(w) => watch(job, w),
     }
 }
 
-/// How often `--watch` looks at the scene file.
+/// How often `--watch` looks at the scene file and the files it reads.
 const WATCH_INTERVAL: Duration = Duration::from_millis(200);
 
-/// Renders, then re-renders whenever the scene file's modification time
-/// or size changes. Script and render errors are printed and the loop
-/// waits for the next change; it ends only when interrupted.
-fn watch(job: &RenderJob, path: &Path, sets: &[String]) -> Result<()> {
-    let stamp = |p: &Path| std::fs::metadata(p).ok().map(|m| (m.modified().unwrap_or(SystemTime::UNIX_EPOCH), m.len()));
-    let mut seen = stamp(path);
+/// What `--watch` compares: a file's modification time and size, `None`
+/// while it is missing.
+type Stamp = Option<(SystemTime, u64)>;
+
+fn stamp(p: &Path) -> Stamp {
+    std::fs::metadata(p).ok().map(|m| (m.modified().unwrap_or(SystemTime::UNIX_EPOCH), m.len()))
+}
+
+/// Renders, then re-renders whenever the scene file, or a grid or mesh
+/// file it read (with a grid's sidecar), changes its modification time or
+/// size. Script and render errors are printed and the loop waits for the
+/// next change; it ends only when interrupted. The files watched are those
+/// of the last load that succeeded.
+fn watch(job: &RenderJob, w: &Watch) -> Result<()> {
+    let path = w.path.as_path();
+    let mut files = w.files.clone();
+    let stamps = |files: &[PathBuf]| -> Vec<Stamp> { files.iter().map(|f| stamp(f)).collect() };
+    let mut seen = (stamp(path), stamps(&files));
+    let watching = || eprintln!("spheretrace: watching {} for changes (Ctrl-C to stop)", path.display());
     // An empty scene stands for a script that failed to load at start.
-    if job.scene.shape.bounds().is_empty() && job.scene.lights.is_empty() {
-        eprintln!("spheretrace: watching {} for changes (Ctrl-C to stop)", path.display());
-    } else {
+    if !(job.scene.shape.bounds().is_empty() && job.scene.lights.is_empty()) {
         if let Err(e) = render_once(job, &job.scene) {
             crate::print_error(&e);
         }
-        eprintln!("spheretrace: watching {} for changes (Ctrl-C to stop)", path.display());
     }
+    watching();
     loop {
         std::thread::sleep(WATCH_INTERVAL);
-        let now = stamp(path);
-        if now == seen || now.is_none() {
+        let now = (stamp(path), stamps(&files));
+        if now == seen || now.0.is_none() {
             continue;
         }
-        // Let an editor finish writing before reading the file.
+        // Let an editor finish writing before reading the files.
         std::thread::sleep(Duration::from_millis(50));
-        seen = stamp(path);
-        match crate::scene_arg::load_scene_file(path, sets).and_then(|scene| render_once(job, &scene)) {
-            Ok(()) => {}
-            Err(e) => crate::print_error(&e),
+        // Stamps taken before the render, so that an edit made while it
+        // runs starts the next one.
+        let script = stamp(path);
+        let loaded = crate::scene_arg::load_scene_file_detailed(path, &w.sets);
+        if let Ok(l) = &loaded {
+            files.clone_from(&l.files);
+        }
+        seen = (script, stamps(&files));
+        if let Err(e) = loaded.and_then(|l| render_once(job, &l.scene)) {
+            crate::print_error(&e);
         }
     }
 }

@@ -6,7 +6,7 @@ use std::sync::OnceLock;
 
 use anyhow::{bail, Result};
 use spheretrace_render::{scenes, Scene};
-use spheretrace_scene::{LoadOptions, SceneError};
+use spheretrace_scene::{LoadOptions, Loaded, SceneError};
 
 use crate::lowargs::ParamArgs;
 
@@ -64,8 +64,14 @@ pub fn load_options(sets: &[String]) -> Result<LoadOptions> {
 /// Loads a scene script. Its errors keep their multi-line form (location,
 /// source line and caret); [`crate::print_error`] prints them whole.
 pub fn load_scene_file(path: &Path, sets: &[String]) -> Result<Scene> {
+    load_scene_file_detailed(path, sets).map(|l| l.scene)
+}
+
+/// [`load_scene_file`], also returning what the load found: the files the
+/// scene read (for `render --watch`) and its warnings (for `check`).
+pub fn load_scene_file_detailed(path: &Path, sets: &[String]) -> Result<Loaded> {
     let opts = load_options(sets)?;
-    spheretrace_scene::load_file(path, &opts).map_err(|e| anyhow::Error::new(ScriptError(e)))
+    spheretrace_scene::load_file_detailed(path, &opts).map_err(|e| anyhow::Error::new(ScriptError(e)))
 }
 
 /// A scene-script error, printed as the scene crate formats it.

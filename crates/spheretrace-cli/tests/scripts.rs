@@ -230,3 +230,130 @@ fn march_and_engine_flags_keep_the_image() {
     let r = spheretrace(&["render", "-o", s(&dir.path().join("x.png")), "--march", "fast"]);
     assert!(!r.status.success());
 }
+
+fn read_npy(path: &Path) -> (Vec<u64>, Vec<f32>) {
+    let bytes = std::fs::read(path).unwrap();
+    let npy = npyz::NpyFile::new(&bytes[..]).unwrap();
+    let shape = npy.shape().to_vec();
+    (shape, npy.into_vec().unwrap())
+}
+
+/// A twisted or displaced field is a bound only after division by L:
+/// `--normalized` writes D/L, and `--gradient` (N, 4) rows (D, ∇D).
+#[test]
+fn eval_writes_normalized_values_and_gradients() {
+    let dir = tempfile::tempdir().unwrap();
+    let bumpy = write(dir.path(), "b.rhai", "sphere(1).displace(\"sines\", 0.2, 5)");
+    let ball = write(dir.path(), "s.rhai", "sphere(1).translate(1, 0, 0)");
+    let pts = dir.path().join("p.npy");
+    let points: Vec<[f64; 3]> = (0..100).map(|i| [i as f64 * 0.05 - 2.0, 0.3, -0.7]).collect();
+    write_points(&pts, &points);
+    let (plain, norm, grad) = (dir.path().join("a.npy"), dir.path().join("n.npy"), dir.path().join("g.npy"));
+    let run = |scene: &Path, out: &Path, extra: &[&str]| {
+        let r = spheretrace(&[&["eval", s(scene), "--points", s(&pts), "-o", s(out)][..], extra].concat());
+        assert!(r.status.success(), "{extra:?}: {}", String::from_utf8_lossy(&r.stderr));
+        read_npy(out)
+    };
+    let (_, a) = run(&bumpy, &plain, &[]);
+    let (_, n) = run(&bumpy, &norm, &["--normalized"]);
+    // L = 1 + 0.2·5 = 2.
+    for (a, n) in a.iter().zip(&n) {
+        assert_eq!(*n, a * 0.5);
+    }
+    let (shape, g) = run(&ball, &grad, &["--gradient"]);
+    assert_eq!(shape, [100, 4]);
+    for (p, row) in points.iter().zip(g.chunks_exact(4)) {
+        let q = glam::Vec3::new(p[0] as f32 - 1.0, p[1] as f32, p[2] as f32);
+        assert!((row[0] - (q.length() - 1.0)).abs() < 1e-5, "{p:?}: {row:?}");
+        let want = q.normalize();
+        assert!((glam::Vec3::new(row[1], row[2], row[3]) - want).length() < 1e-3, "{p:?}: {row:?}");
+    }
+    let (shape, _) = run(&bumpy, &grad, &["--gradient", "--normalized"]);
+    assert_eq!(shape, [100, 4]);
+}
+
+/// `box(1,1,1)` at (NaN, 0, 0) evaluated to -1.0: a point with a NaN or
+/// infinite coordinate is a user error (exit 2) naming its row, and no
+/// output is written.
+#[test]
+fn eval_rejects_nan_points_naming_the_row() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "b.rhai", "box(1, 1, 1)");
+    let out = dir.path().join("d.npy");
+    for (row, bad) in [(3, [f64::NAN, 0.0, 0.0]), (1, [0.0, f64::INFINITY, 0.0]), (2, [0.0, 0.0, 1e300])] {
+        let pts = dir.path().join("p.npy");
+        let mut points = vec![[0.5, 0.5, 0.5]; 5];
+        points[row] = bad;
+        write_points(&pts, &points);
+        let r = spheretrace(&["eval", s(&scene), "--points", s(&pts), "-o", s(&out)]);
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert_eq!(r.status.code(), Some(2), "{err}");
+        assert!(err.contains(&format!("row {row} is")) && err.lines().count() == 1, "{err}");
+        assert!(!out.exists());
+    }
+}
+
+/// A tetrahedron, counter-clockwise seen from outside, as OBJ text, its
+/// faces turned round when `inward`, scaled by `s`.
+fn tetra_obj(inward: bool, s: f32) -> String {
+    let mut t = String::new();
+    for v in [[-0.5, -0.4, -0.3], [0.7, -0.4, -0.3], [-0.5, 0.8, -0.3], [-0.5, -0.4, 0.9]] {
+        t += &format!("v {} {} {}\n", v[0] * s, v[1] * s, v[2] * s);
+    }
+    for [a, b, c] in [[1, 3, 2], [1, 2, 4], [1, 4, 3], [2, 3, 4]] {
+        t += &if inward { format!("f {a} {c} {b}\n") } else { format!("f {a} {b} {c}\n") };
+    }
+    t
+}
+
+/// A mesh with inward normals imported with "4 of 4 triangles kept" and
+/// `check` said "warnings: none": both now say the winding was turned
+/// round, and the grid has an inside.
+#[test]
+fn import_and_check_report_a_reversed_mesh() {
+    let dir = tempfile::tempdir().unwrap();
+    let obj = write(dir.path(), "in.obj", &tetra_obj(true, 1.0));
+    let out = dir.path().join("g.npy");
+    let r = spheretrace(&["import", s(&obj), "-o", s(&out), "--resolution", "16", "--quiet"]);
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(r.status.success(), "{err}");
+    assert!(err.contains("reversed winding") && err.contains("every triangle flipped"), "{err}");
+    let (_, g) = read_npy(&out);
+    assert!(g.iter().any(|&d| d < 0.0), "the grid has an inside");
+    let scene = write(dir.path(), "m.rhai", "mesh(\"in.obj\", 16)");
+    let r = spheretrace(&["check", s(&scene)]);
+    let text = format!("{}{}", String::from_utf8_lossy(&r.stdout), String::from_utf8_lossy(&r.stderr));
+    assert!(r.status.success(), "{text}");
+    assert!(text.contains("was wound inside out") && !text.contains("warnings: none"), "{text}");
+}
+
+/// `--watch` re-rendered only when the script changed, not when a mesh
+/// (or grid) file the scene loads did.
+#[test]
+fn watch_re_renders_when_a_mesh_the_scene_loads_changes() {
+    let dir = tempfile::tempdir().unwrap();
+    let mesh = write(dir.path(), "t.obj", &tetra_obj(false, 1.0));
+    let scene = write(dir.path(), "w.rhai", "camera(#{ eye: [0, 0, 4], target: [0, 0, 0] }); mesh(\"t.obj\", 16)");
+    let out = dir.path().join("w.png");
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spheretrace"))
+        .args(["render", s(&scene), "-o", s(&out), "--width", "32", "--height", "24", "--watch", "--quiet"])
+        .stdin(Stdio::null())
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let wait_for = |pred: &dyn Fn() -> bool| {
+        let start = Instant::now();
+        while !pred() {
+            assert!(start.elapsed() < Duration::from_secs(60), "timed out");
+            std::thread::sleep(Duration::from_millis(50));
+        }
+    };
+    wait_for(&|| out.exists());
+    let first = std::fs::read(&out).unwrap();
+    std::thread::sleep(Duration::from_millis(1100));
+    std::fs::write(&mesh, tetra_obj(false, 1.6)).unwrap();
+    wait_for(&|| std::fs::read(&out).map(|b| b != first).unwrap_or(false));
+    child.kill().unwrap();
+    child.wait().unwrap();
+}

@@ -31,9 +31,14 @@
 //! bounds, or resolution): calling `grid("a.npy")` twice returns two shapes
 //! sharing one `Arc<Grid>`.
 //!
+//! # Files read
+//! Every file a load reads (grids with their sidecars, meshes) is listed
+//! in [`crate::Loaded::files`], so that `render --watch` can re-render
+//! when one changes.
+//!
 //! # Warnings
 //! What cleaning a mesh dropped (degenerate, NaN or badly indexed
-//! triangles) and open edges are warnings, not errors: each is printed
+//! triangles), open edges and a winding turned round are warnings, not errors: each is printed
 //! through [`LoadOptions::print`] as `scene.rhai:LINE: warning: ...` and
 //! collected in [`crate::Loaded::warnings`].
 
@@ -73,6 +78,8 @@ pub(crate) struct Assets {
     file: String,
     print: Option<PrintFn>,
     pub warnings: Vec<String>,
+    /// The files read, in first-read order, each once.
+    pub files: Vec<PathBuf>,
 }
 
 impl Assets {
@@ -87,6 +94,7 @@ impl Assets {
             file: file.to_string(),
             print: Some(print),
             warnings: Vec::new(),
+            files: Vec::new(),
         }
     }
 
@@ -102,6 +110,7 @@ impl Assets {
             file: String::new(),
             print: None,
             warnings: Vec::new(),
+            files: Vec::new(),
         }
     }
 
@@ -126,6 +135,13 @@ impl Assets {
         spheretrace_field::resolve_asset(dir, path, self.allow_outside).map_err(|e| field_error(func, name, e))
     }
 
+    /// Records that the load reads `path`.
+    fn read(&mut self, path: &Path) {
+        if !self.files.iter().any(|f| f == path) {
+            self.files.push(path.to_path_buf());
+        }
+    }
+
     /// Runs `f`, adding its duration to the time excluded from the limit.
     fn timed<T>(&self, f: impl FnOnce() -> T) -> T {
         let start = Instant::now();
@@ -137,6 +153,8 @@ impl Assets {
     /// `grid(name)` or `grid(name, min, max)`.
     pub fn grid(&mut self, name: &str, bounds: Option<(Vec3, Vec3)>) -> Result<Arc<Grid>, HostError> {
         let path = self.resolve("grid", name)?;
+        self.read(&path);
+        self.read(&spheretrace_field::sidecar_path(&path));
         let key_bounds = bounds.map(|(a, b)| [a.x, a.y, a.z, b.x, b.y, b.z].map(f32::to_bits));
         let key = (path, key_bounds);
         if let Some(g) = self.grids.get(&key) {
@@ -163,6 +181,7 @@ impl Assets {
     /// Returns the grid and a warning about the cleaning, if any.
     pub fn mesh(&mut self, name: &str, resolution: usize) -> Result<(Arc<Grid>, Option<String>), HostError> {
         let path = self.resolve("mesh", name)?;
+        self.read(&path);
         let key = (path, resolution);
         if let Some(g) = self.meshes.get(&key) {
             return Ok((g.clone(), None));
@@ -183,10 +202,7 @@ impl Assets {
                 Ok((grid, report))
             })
             .map_err(|e| field_error("mesh", name, e))?;
-        let warning = (!report.is_clean() || report.open_edges > 0).then(|| {
-            let what = if report.is_clean() { "is not watertight" } else { "was cleaned" };
-            format!("mesh(\"{name}\") {what}: {report}")
-        });
+        let warning = report.notice().map(|what| format!("mesh(\"{name}\") {what}: {report}"));
         let grid = Arc::new(grid);
         self.meshes.insert(key, grid.clone());
         Ok((grid, warning))

@@ -210,6 +210,10 @@ pub struct Loaded {
     /// [`LoadOptions::print`] when raised, so callers of [`load_file`],
     /// which returns only the scene, still show them.
     pub warnings: Vec<String>,
+    /// The files the scene read (grids with their sidecars, meshes),
+    /// resolved, each once: what `render --watch` watches besides the
+    /// script.
+    pub files: Vec<PathBuf>,
 }
 
 /// Loads the scene script at `path`.
@@ -285,5 +289,19 @@ pub fn eval_points(shape: &Shape, points: &[[f64; 3]]) -> Vec<f32> {
         .par_iter()
         .with_min_len(1024)
         .map(|p| shape.distance(glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)))
+        .collect()
+}
+
+/// The field and its gradient at each point, `[D, ∂D/∂x, ∂D/∂y, ∂D/∂z]`
+/// ([`Shape::distance_and_gradient`], with central-difference step `delta`
+/// where the tree needs one), in order, in parallel.
+pub fn eval_points_with_gradient(shape: &Shape, points: &[[f64; 3]], delta: f32) -> Vec<[f32; 4]> {
+    points
+        .par_iter()
+        .with_min_len(256)
+        .map(|p| {
+            let (d, g) = shape.distance_and_gradient(glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32), delta);
+            [d, g.x, g.y, g.z]
+        })
         .collect()
 }

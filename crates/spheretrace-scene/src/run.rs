@@ -217,7 +217,8 @@ fn run(source: &str, name: &str, opts: &LoadOptions) -> Result<Loaded, SceneErro
         lights: if lights_set { st.lights } else { default_lights() },
         settings: st.settings,
     };
-    Ok(Loaded { scene, params: st.read, camera_set, lights_set, warnings: st.assets.warnings })
+    let (warnings, files) = (st.assets.warnings, st.assets.files);
+    Ok(Loaded { scene, params: st.read, camera_set, lights_set, warnings, files })
 }
 
 /// The shape to render: the final value, which must be a shape (or an
