@@ -54,6 +54,16 @@ fn twist_and_bend_report_their_stretch() {
     warns("plane([1, 0, 0], 0.5).twist(0.2)", "twist of a child that is unbounded across the y axis");
 }
 
+/// `twist(0)` and `bend(0)` are the identity: no stretch to warn about,
+/// and the child's own Lipschitz bound and exactness.
+#[test]
+fn twist_and_bend_by_zero_do_not_warn() {
+    let r = report("camera(#{ eye: [0, 0, 9] }); box(0.5, 1, 0.5).twist(0).bend(0)");
+    assert!(r.warnings.is_empty(), "{r}");
+    assert_eq!(r.lipschitz, 1.0);
+    assert_eq!(r.exactness, Exactness::Exact);
+}
+
 #[test]
 fn repetition_of_a_child_larger_than_its_cell() {
     let r = warns("sphere(1.5).repeat([2, 0, 0])", "larger than its cell (period 2)");
