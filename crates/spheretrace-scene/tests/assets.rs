@@ -337,6 +337,35 @@ fn mesh_cleaning_is_reported_as_a_warning() {
     assert!((d + 0.5).abs() < 0.05, "{d}");
 }
 
+/// A cube mesh with inward normals loaded with no warning and no inside:
+/// it is flipped, with a warning saying so.
+#[test]
+fn a_mesh_wound_inside_out_is_flipped_with_a_warning() {
+    let dir = tempfile::tempdir().unwrap();
+    let (v, f) = cube();
+    let inward: Vec<[usize; 3]> = f.iter().map(|&[a, b, c]| [a, c, b]).collect();
+    write_obj(&dir.path().join("in.obj"), &(v, inward));
+    let l = load_ok(dir.path(), "mesh(\"in.obj\", 24)");
+    assert_eq!(l.warnings.len(), 1, "{:?}", l.warnings);
+    assert!(l.warnings[0].contains("mesh(\"in.obj\") was wound inside out"), "{}", l.warnings[0]);
+    assert!(l.scene.shape.distance(Vec3::ZERO) < -0.9);
+}
+
+/// The files a load read, for `render --watch`: each grid with its
+/// sidecar and each mesh, once, resolved against the scene's folder.
+#[test]
+fn a_load_lists_the_files_it_read() {
+    let dir = tempfile::tempdir().unwrap();
+    bake_sphere(dir.path());
+    write_obj(&dir.path().join("cube.obj"), &cube());
+    let l =
+        load_ok(dir.path(), "grid(\"sphere.npy\") | grid(\"sphere.npy\").translate(3, 0, 0) | mesh(\"cube.obj\", 12)");
+    let names: Vec<String> = l.files.iter().map(|p| p.file_name().unwrap().to_string_lossy().into_owned()).collect();
+    assert_eq!(names, ["sphere.npy", "sphere.npy.json", "cube.obj"]);
+    assert!(l.files.iter().all(|p| p.exists()), "{:?}", l.files);
+    assert!(load_ok(dir.path(), "sphere(1)").files.is_empty());
+}
+
 // --- check ----------------------------------------------------------------------
 
 #[test]
