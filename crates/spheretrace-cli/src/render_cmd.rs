@@ -38,14 +38,13 @@ fn watch(job: &RenderJob, w: &Watch) -> Result<()> {
     let mut files = w.files.clone();
     let stamps = |files: &[PathBuf]| -> Vec<Stamp> { files.iter().map(|f| stamp(f)).collect() };
     let mut seen = (stamp(path), stamps(&files));
-    let watching = || eprintln!("spheretrace: watching {} for changes (Ctrl-C to stop)", path.display());
     // An empty scene stands for a script that failed to load at start.
     if !(job.scene.shape.bounds().is_empty() && job.scene.lights.is_empty()) {
         if let Err(e) = render_once(job, &job.scene) {
             crate::print_error(&e);
         }
     }
-    watching();
+    eprintln!("spheretrace: watching {} for changes (Ctrl-C to stop)", path.display());
     loop {
         std::thread::sleep(WATCH_INTERVAL);
         let now = (stamp(path), stamps(&files));

@@ -131,7 +131,9 @@ pub fn markdown() -> String {
          factor by which it multiplies the Lipschitz constant L of its input. The\n\
          renderer steps by D/L, where L is computed for the whole tree\n\
          (`Shape::lipschitz`), so shapes labelled \"not a bound\" still render\n\
-         correctly, only with smaller steps.\n\n\
+         correctly, only with smaller steps. Their values can exceed the true\n\
+         distance by up to the factor L; D/L is a lower bound of it (what\n\
+         `spheretrace eval --normalized` writes).\n\n\
          Conventions: `p` is the query point, `q` the point handed to the child,\n\
          `D` the child's distance. Angles are in degrees in user-facing APIs.\n",
     );
