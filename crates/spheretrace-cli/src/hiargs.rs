@@ -312,7 +312,7 @@ impl CheckJob {
         // the report.
         let (scene, load_warnings) = match Path::new(&args.scene) {
             p if spheretrace_render::scenes::builtin(&args.scene).is_none() && p.is_file() => {
-                let l = crate::scene_arg::load_scene_file_detailed(p, &args.params.set)?;
+                let l = crate::scene_arg::load_scene_file_for_check(p, &args.params.set)?;
                 (l.scene, l.warnings)
             }
             _ => (load_scene(&args.scene, &args.params.set)?, Vec::new()),

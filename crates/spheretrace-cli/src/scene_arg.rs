@@ -2,7 +2,7 @@
 //! scene script (`.rhai`, run by spheretrace-scene in its sandbox).
 
 use std::path::Path;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 use anyhow::{bail, Result};
 use spheretrace_render::{scenes, Scene};
@@ -71,6 +71,20 @@ pub fn load_scene_file(path: &Path, sets: &[String]) -> Result<Scene> {
 /// scene read (for `render --watch`) and its warnings (for `check`).
 pub fn load_scene_file_detailed(path: &Path, sets: &[String]) -> Result<Loaded> {
     let opts = load_options(sets)?;
+    spheretrace_scene::load_file_detailed(path, &opts).map_err(|e| anyhow::Error::new(ScriptError(e)))
+}
+
+/// [`load_scene_file_detailed`] for `check`, which lists the load's
+/// warnings in its report: they are not printed as well (the script's own
+/// `print` output still is).
+pub fn load_scene_file_for_check(path: &Path, sets: &[String]) -> Result<Loaded> {
+    let mut opts = load_options(sets)?;
+    let file = path.display().to_string();
+    opts.print = Some(Arc::new(move |line: &str| {
+        if !(line.starts_with(&file) && line.contains(": warning: ")) {
+            eprintln!("{line}");
+        }
+    }));
     spheretrace_scene::load_file_detailed(path, &opts).map_err(|e| anyhow::Error::new(ScriptError(e)))
 }
 

@@ -325,6 +325,8 @@ fn import_and_check_report_a_reversed_mesh() {
     let text = format!("{}{}", String::from_utf8_lossy(&r.stdout), String::from_utf8_lossy(&r.stderr));
     assert!(r.status.success(), "{text}");
     assert!(text.contains("was wound inside out") && !text.contains("warnings: none"), "{text}");
+    // Listed once, in the report.
+    assert_eq!(text.matches("was wound inside out").count(), 1, "{text}");
 }
 
 /// `--watch` re-rendered only when the script changed, not when a mesh
