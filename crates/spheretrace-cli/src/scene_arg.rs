@@ -2,11 +2,11 @@
 //! scene script (`.rhai`, run by spheretrace-scene in its sandbox).
 
 use std::path::Path;
-use std::sync::OnceLock;
+use std::sync::{Arc, OnceLock};
 
 use anyhow::{bail, Result};
 use spheretrace_render::{scenes, Scene};
-use spheretrace_scene::{LoadOptions, SceneError};
+use spheretrace_scene::{LoadOptions, Loaded, SceneError};
 
 use crate::lowargs::ParamArgs;
 
@@ -64,8 +64,28 @@ pub fn load_options(sets: &[String]) -> Result<LoadOptions> {
 /// Loads a scene script. Its errors keep their multi-line form (location,
 /// source line and caret); [`crate::print_error`] prints them whole.
 pub fn load_scene_file(path: &Path, sets: &[String]) -> Result<Scene> {
+    load_scene_file_detailed(path, sets).map(|l| l.scene)
+}
+
+/// [`load_scene_file`], also returning what the load found: the files the
+/// scene read (for `render --watch`) and its warnings (for `check`).
+pub fn load_scene_file_detailed(path: &Path, sets: &[String]) -> Result<Loaded> {
     let opts = load_options(sets)?;
-    spheretrace_scene::load_file(path, &opts).map_err(|e| anyhow::Error::new(ScriptError(e)))
+    spheretrace_scene::load_file_detailed(path, &opts).map_err(|e| anyhow::Error::new(ScriptError(e)))
+}
+
+/// [`load_scene_file_detailed`] for `check`, which lists the load's
+/// warnings in its report: they are not printed as well (the script's own
+/// `print` output still is).
+pub fn load_scene_file_for_check(path: &Path, sets: &[String]) -> Result<Loaded> {
+    let mut opts = load_options(sets)?;
+    let file = path.display().to_string();
+    opts.print = Some(Arc::new(move |line: &str| {
+        if !(line.starts_with(&file) && line.contains(": warning: ")) {
+            eprintln!("{line}");
+        }
+    }));
+    spheretrace_scene::load_file_detailed(path, &opts).map_err(|e| anyhow::Error::new(ScriptError(e)))
 }
 
 /// A scene-script error, printed as the scene crate formats it.

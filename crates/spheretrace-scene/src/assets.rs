@@ -44,9 +44,14 @@
 //! by the file's content and the bake's settings, and later loads read it
 //! back instead of baking; see the `mesh_cache` module.
 //!
+//! # Files read
+//! Every file a load reads (grids with their sidecars, meshes) is listed
+//! in [`crate::Loaded::files`], so that `render --watch` can re-render
+//! when one changes.
+//!
 //! # Warnings
 //! What cleaning a mesh dropped (degenerate, NaN or badly indexed
-//! triangles) and open edges are warnings, not errors: each is printed
+//! triangles), open edges and a winding turned round are warnings, not errors: each is printed
 //! through [`LoadOptions::print`] as `scene.rhai:LINE: warning: ...` and
 //! collected in [`crate::Loaded::warnings`].
 
@@ -94,6 +99,8 @@ pub(crate) struct Assets {
     file: String,
     print: Option<PrintFn>,
     pub warnings: Vec<String>,
+    /// The files read, in first-read order, each once.
+    pub files: Vec<PathBuf>,
 }
 
 impl Assets {
@@ -111,6 +118,7 @@ impl Assets {
             file: file.to_string(),
             print: Some(print),
             warnings: Vec::new(),
+            files: Vec::new(),
         }
     }
 
@@ -129,6 +137,7 @@ impl Assets {
             file: String::new(),
             print: None,
             warnings: Vec::new(),
+            files: Vec::new(),
         }
     }
 
@@ -151,6 +160,13 @@ impl Assets {
             .with_note(OUTSIDE_HELP));
         }
         spheretrace_field::resolve_asset(dir, path, self.allow_outside).map_err(|e| field_error(func, name, e))
+    }
+
+    /// Records that the load reads `path`.
+    fn read(&mut self, path: &Path) {
+        if !self.files.iter().any(|f| f == path) {
+            self.files.push(path.to_path_buf());
+        }
     }
 
     /// Runs `f`, adding its duration to the time excluded from the limit.
@@ -228,6 +244,8 @@ impl Assets {
     /// `grid(name)` or `grid(name, min, max)`.
     pub fn grid(&mut self, name: &str, bounds: Option<(Vec3, Vec3)>) -> Result<Arc<Grid>, HostError> {
         let path = self.resolve("grid", name)?;
+        self.read(&path);
+        self.read(&spheretrace_field::sidecar_path(&path));
         let key_bounds = bounds.map(|(a, b)| [a.x, a.y, a.z, b.x, b.y, b.z].map(f32::to_bits));
         let key = (path, key_bounds);
         if let Some(g) = self.grids.get(&key) {
@@ -277,6 +295,7 @@ impl Assets {
     /// warning about the cleaning, if any.
     pub fn mesh(&mut self, name: &str, resolution: usize) -> Result<(Arc<Grid>, Option<String>), HostError> {
         let path = self.resolve("mesh", name)?;
+        self.read(&path);
         let key = (path, resolution);
         if let Some(g) = self.meshes.get(&key) {
             return Ok((g.clone(), None));
@@ -310,10 +329,7 @@ impl Assets {
                         };
                         let sample = |p| if stopped.load(Ordering::Relaxed) { 0.0 } else { sdf.distance(p) };
                         let grid = spheretrace_field::bake_fn(sample, bounds, dims, &limits, &over)?;
-                        let note = (!report.is_clean() || report.open_edges > 0).then(|| {
-                            let what = if report.is_clean() { "is not watertight" } else { "was cleaned" };
-                            format!("{what}: {report}")
-                        });
+                        let note = report.notice().map(|what| format!("{what}: {report}"));
                         Ok((grid, note))
                     })
                     .map_err(|e| {
