@@ -334,6 +334,7 @@ fn duplicate_triangles_are_dropped_and_the_bake_stays_fast() {
     // The reversed triangle faces the other way and is not a copy.
     let (m, r) = Mesh::from_indexed(&v, &[f[0], [f[0][0], f[0][2], f[0][1]]]);
     assert_eq!((m.triangles.len(), r.duplicate), (2, 0));
+}
 
 /// A tetrahedron, its faces counter-clockwise seen from outside.
 fn tetrahedron() -> (Vec<Vec3>, Vec<[usize; 3]>) {
