@@ -56,11 +56,13 @@ pub fn check(scene: &Scene) -> CheckReport {
     };
 
     let mut seen: HashSet<usize> = HashSet::new();
+    let mut repeats = false;
     let mut stack: Vec<(&Shape, String)> = vec![(shape, node_name(shape.node()).to_string())];
     while let Some((s, path)) = stack.pop() {
         if !seen.insert(std::ptr::from_ref(s.node()) as usize) {
             continue;
         }
+        repeats |= matches!(s.node(), Node::Repeat { .. });
         node_warnings(s, &path, &mut add);
         let kids = s.children();
         for c in kids.into_iter().rev() {
@@ -71,8 +73,17 @@ pub fn check(scene: &Scene) -> CheckReport {
     let bounds = shape.bounds();
     if bounds.is_empty() {
         add("", "the scene is empty: nothing will be visible".to_string());
-    } else if !bounds.is_finite() {
-        add("", "the scene is unbounded (a plane or an infinite repetition): rays that miss everything march to max_distance".to_string());
+    } else if !bounds.is_finite() && repeats {
+        // A plane or another unbounded primitive costs nothing: rays that
+        // leave it take growing steps. Infinite copies are met along the
+        // whole ray, so a ray that misses them all is slow.
+        add(
+            "",
+            format!(
+                "the scene is unbounded by an infinite repetition: a ray that misses every copy steps past them up to max_distance = {}; repeat_limited or an intersection with a box bounds it",
+                num(scene.settings.max_distance)
+            ),
+        );
     }
     let eye = scene.camera.eye;
     let d_eye = shape.distance(eye);
@@ -146,7 +157,7 @@ fn node_warnings(s: &Shape, path: &str, add: &mut impl FnMut(&str, String)) {
             add(
                 path,
                 format!(
-                    "displacement amplitude breaks the distance bound: stepping is slowed by L = {} (the child's {} + |amplitude·frequency|·G = {})",
+                    "displacement amplitude breaks the distance bound: stepping is slowed by L = {} (the child's L = {}, plus |amplitude·frequency|·G = {})",
                     num(s.lipschitz()),
                     num(shape.lipschitz()),
                     num(extra)

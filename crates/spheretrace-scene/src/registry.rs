@@ -27,7 +27,7 @@ use spheretrace_core::{cuboid, plane, sphere, Pattern, Shape};
 
 use crate::error::{ErrorKind, HostError};
 use crate::scene_fns;
-use crate::state::State;
+use crate::state::{Division, State};
 use crate::value::{self, describe, ShapeValue};
 
 /// Most shapes accepted by one call of the variadic `union(a, b, ...)` and
@@ -348,6 +348,8 @@ impl Registry {
                 }
             }
         }
+        let st = state.clone();
+        engine.register_fn("/", move |ctx: rhai::NativeCallContext, a: i64, b: i64| int_division(&st, &ctx, a, b));
         for (name, types, overloads) in groups {
             let state = state.clone();
             engine.register_raw_fn(name, types, move |ctx, args| {
@@ -369,6 +371,33 @@ impl Registry {
             });
         }
     }
+}
+
+/// `a / b` on integers, as Rhai computes it (rounding toward zero), but a
+/// result that dropped a remainder is tagged with the division's index + 1
+/// in [`State::divisions`], so that a size taking it (`sphere(1/2)`, a
+/// radius of 0) can say where it came from. The engine runs with Rhai's
+/// fast operators off so that this overload is called at all.
+fn int_division(
+    state: &RefCell<State>,
+    ctx: &rhai::NativeCallContext,
+    a: i64,
+    b: i64,
+) -> Result<Dynamic, Box<rhai::EvalAltResult>> {
+    let Some(q) = a.checked_div(b) else {
+        let what = if b == 0 { "Division by zero" } else { "Division overflow" };
+        return Err(rhai::EvalAltResult::ErrorArithmetic(format!("{what}: {a} / {b}"), ctx.call_position()).into());
+    };
+    let mut v = Dynamic::from_int(q);
+    if a % b != 0 {
+        let mut st = state.borrow_mut();
+        let line = ctx.call_position().line().unwrap_or(0);
+        st.divisions.push(Division { a, b, line });
+        if let Ok(tag) = i32::try_from(st.divisions.len()) {
+            v.set_tag(tag);
+        }
+    }
+    Ok(v)
 }
 
 /// One call of a script function: typed access to its arguments, with
@@ -418,7 +447,55 @@ impl Call<'_, '_> {
     }
 
     pub fn float(&self, i: usize) -> Result<f32, HostError> {
-        value::to_f32(self.args[i]).map_err(|m| self.type_err(i, m))
+        let x = value::to_f32(self.args[i]).map_err(|m| self.type_err(i, m))?;
+        self.warn_truncated(i, self.args[i]);
+        Ok(x)
+    }
+
+    /// A size whose value 0 leaves the shape without volume (`sphere(0)`
+    /// draws nothing and cuts nothing): `>= 0`, with a warning at 0.
+    pub fn size(&self, i: usize) -> Result<f32, HostError> {
+        let x = self.nonneg(i)?;
+        if x == 0.0 && self.state.borrow().truncated_division(self.args[i]).is_none() {
+            let p = self.param(i);
+            self.warn(format!(
+                "{}: `{}` is 0, so the shape has no volume: it draws nothing and cuts nothing",
+                self.entry.signature(),
+                p.name
+            ));
+        }
+        Ok(x)
+    }
+
+    /// Three [`Call::size`] arguments from `i` on.
+    pub fn three_sizes(&self, i: usize) -> Result<Vec3, HostError> {
+        Ok(Vec3::new(self.size(i)?, self.size(i + 1)?, self.size(i + 2)?))
+    }
+
+    /// A load warning at this call's line, given once per line and text.
+    pub fn warn(&self, message: String) {
+        self.state.borrow_mut().warn(self.pos.line(), message);
+    }
+
+    /// Warns when `value`, argument `i` or an element of it, is the result
+    /// of an integer division that dropped a remainder (`1/2` is 0).
+    fn warn_truncated(&self, i: usize, value: &Dynamic) {
+        let found = self.state.borrow().truncated_division(value);
+        if let Some(d) = found {
+            let p = self.param(i);
+            self.warn(format!(
+                "{}: `{}` is {}, the result of the integer division {} / {} at line {}: integers divide to an integer, rounding toward zero; write {}.0 / {} for {}",
+                self.entry.signature(),
+                p.name,
+                d.a / d.b,
+                d.a,
+                d.b,
+                d.line,
+                d.a,
+                d.b,
+                d.a as f64 / d.b as f64
+            ));
+        }
     }
 
     pub fn nonneg(&self, i: usize) -> Result<f32, HostError> {
@@ -458,7 +535,30 @@ impl Call<'_, '_> {
     }
 
     pub fn vec3(&self, i: usize) -> Result<Vec3, HostError> {
-        value::to_vec3(self.args[i]).map_err(|m| self.type_err(i, m))
+        let v = value::to_vec3(self.args[i]).map_err(|m| self.type_err(i, m))?;
+        if let Ok(a) = self.args[i].as_array_ref() {
+            for e in a.iter() {
+                self.warn_truncated(i, e);
+            }
+        }
+        Ok(v)
+    }
+
+    /// A vector of sizes ([`Call::size`]): each component `>= 0`, with a
+    /// warning where one is 0.
+    pub fn vec3_sizes(&self, i: usize) -> Result<Vec3, HostError> {
+        let v = self.vec3_nonneg(i)?;
+        let truncated = self.args[i]
+            .as_array_ref()
+            .is_ok_and(|a| a.iter().any(|e| self.state.borrow().truncated_division(e).is_some()));
+        if v.min_element() == 0.0 && !truncated {
+            self.warn(format!(
+                "{}: `{}` has a 0 component, so the shape has no volume: it draws nothing and cuts nothing",
+                self.entry.signature(),
+                self.param(i).name
+            ));
+        }
+        Ok(v)
     }
 
     /// A vector whose components are all `>= 0`.
@@ -665,11 +765,11 @@ impl Builder {
 fn primitives(b: &mut Builder) {
     use spheretrace_core::primitives as p;
     b.op("sphere", |c| {
-        let r = c.nonneg(0)?;
+        let r = c.size(0)?;
         c.finish(sphere(r))
     });
     b.op("box", |c| {
-        let h = c.three_nonneg(0)?;
+        let h = c.three_sizes(0)?;
         c.finish(cuboid(h))
     });
     b.overload(
@@ -677,7 +777,7 @@ fn primitives(b: &mut Builder) {
         &[("half", Ty::Vec3, "half extents [hx, hy, hz]")],
         "A box with half extents given as a vector.",
         |c| {
-            let h = c.vec3_nonneg(0)?;
+            let h = c.vec3_sizes(0)?;
             c.finish(cuboid(h))
         },
     );
@@ -703,7 +803,7 @@ fn primitives(b: &mut Builder) {
         },
     );
     b.op("box_frame", |c| {
-        let (h, t) = (c.three_nonneg(0)?, c.nonneg(3)?);
+        let (h, t) = (c.three_nonneg(0)?, c.size(3)?);
         c.finish(p::box_frame(h, t))
     });
     b.overload(
@@ -711,40 +811,40 @@ fn primitives(b: &mut Builder) {
         &[("half", Ty::Vec3, "outer half extents [hx, hy, hz]"), ("t", Ty::Float, "bar width")],
         "A box frame with half extents given as a vector.",
         |c| {
-            let (h, t) = (c.vec3_nonneg(0)?, c.nonneg(1)?);
+            let (h, t) = (c.vec3_nonneg(0)?, c.size(1)?);
             c.finish(p::box_frame(h, t))
         },
     );
     b.op("torus", |c| {
-        let (major, minor) = (c.nonneg(0)?, c.nonneg(1)?);
+        let (major, minor) = (c.nonneg(0)?, c.size(1)?);
         c.finish(p::torus(major, minor))
     });
     b.op("capped_torus", |c| {
-        let (angle, major, minor) = (c.float(0)?, c.nonneg(1)?, c.nonneg(2)?);
+        let (angle, major, minor) = (c.float(0)?, c.nonneg(1)?, c.size(2)?);
         c.finish(p::capped_torus(angle, major, minor))
     });
     b.op("link", |c| {
-        let (l, major, minor) = (c.nonneg(0)?, c.nonneg(1)?, c.nonneg(2)?);
+        let (l, major, minor) = (c.nonneg(0)?, c.nonneg(1)?, c.size(2)?);
         c.finish(p::link(l, major, minor))
     });
     b.op("infinite_cylinder", |c| {
-        let r = c.nonneg(0)?;
+        let r = c.size(0)?;
         c.finish(p::infinite_cylinder(r))
     });
     b.op("cylinder", |c| {
-        let (r, h) = (c.nonneg(0)?, c.nonneg(1)?);
+        let (r, h) = (c.size(0)?, c.size(1)?);
         c.finish(p::cylinder(r, h))
     });
     b.op("capsule", |c| {
-        let (a, bb, r) = (c.vec3(0)?, c.vec3(1)?, c.nonneg(2)?);
+        let (a, bb, r) = (c.vec3(0)?, c.vec3(1)?, c.size(2)?);
         c.finish(p::capsule(a, bb, r))
     });
     b.op("cone", |c| {
-        let (r, h) = (c.nonneg(0)?, c.nonneg(1)?);
+        let (r, h) = (c.size(0)?, c.size(1)?);
         c.finish(p::cone(r, h))
     });
     b.op("capped_cone", |c| {
-        let (h, r1, r2) = (c.nonneg(0)?, c.nonneg(1)?, c.nonneg(2)?);
+        let (h, r1, r2) = (c.size(0)?, c.nonneg(1)?, c.nonneg(2)?);
         c.finish(p::capped_cone(h, r1, r2))
     });
     b.op("round_cone", |c| {
@@ -768,19 +868,19 @@ fn primitives(b: &mut Builder) {
         },
     );
     b.op("octahedron", |c| {
-        let s = c.nonneg(0)?;
+        let s = c.size(0)?;
         c.finish(p::octahedron(s))
     });
     b.op("pyramid", |c| {
-        let (base, h) = (c.nonneg(0)?, c.nonneg(1)?);
+        let (base, h) = (c.size(0)?, c.size(1)?);
         c.finish(p::pyramid(base, h))
     });
     b.op("hex_prism", |c| {
-        let (r, l) = (c.nonneg(0)?, c.nonneg(1)?);
+        let (r, l) = (c.size(0)?, c.size(1)?);
         c.finish(p::hex_prism(r, l))
     });
     b.op("tri_prism", |c| {
-        let (r, l) = (c.nonneg(0)?, c.nonneg(1)?);
+        let (r, l) = (c.size(0)?, c.size(1)?);
         c.finish(p::tri_prism(r, l))
     });
 }

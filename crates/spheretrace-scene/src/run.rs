@@ -82,6 +82,9 @@ fn engine(limits: &Limits, out: crate::PrintFn, name: &str, paused: Rc<Cell<Dura
     engine.disable_symbol("eval");
     engine.set_strict_variables(true);
     engine.set_fail_on_invalid_map_property(true);
+    // Operators on integers go through registered overloads, so that the
+    // integer division can tag truncated results (`registry::int_division`).
+    engine.set_fast_operators(false);
 
     let (o1, o2) = (out.clone(), out);
     let (n1, n2) = (name.to_string(), name.to_string());

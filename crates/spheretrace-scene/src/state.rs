@@ -22,6 +22,19 @@ pub(crate) struct State {
     pub built: usize,
     /// The files the script may read and has read.
     pub assets: Assets,
+    /// Integer divisions that dropped a remainder, in order; their results
+    /// carry the index + 1 as their tag (see `registry::int_division`).
+    pub divisions: Vec<Division>,
+    /// Load warnings given so far, as (line, text), so that a loop warns once.
+    warned: Vec<(Option<usize>, String)>,
+}
+
+/// An integer division `a / b` with a remainder, at script line `line`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub(crate) struct Division {
+    pub a: i64,
+    pub b: i64,
+    pub line: usize,
 }
 
 impl State {
@@ -35,7 +48,27 @@ impl State {
             read: Vec::new(),
             built: 0,
             assets: Assets::none(),
+            divisions: Vec::new(),
+            warned: Vec::new(),
         }
+    }
+
+    /// The truncating integer division whose result `value` is, if any.
+    pub fn truncated_division(&self, value: &rhai::Dynamic) -> Option<Division> {
+        if value.as_int().is_err() {
+            return None;
+        }
+        let i = usize::try_from(value.tag()).ok()?.checked_sub(1)?;
+        self.divisions.get(i).copied()
+    }
+
+    /// Records and prints a load warning, once per line and text.
+    pub fn warn(&mut self, line: Option<usize>, message: String) {
+        if self.warned.iter().any(|(l, m)| *l == line && *m == message) {
+            return;
+        }
+        self.assets.warn(line, &message);
+        self.warned.push((line, message));
     }
 
     /// Admits a shape a builder made from `inputs`: measures its depth and
