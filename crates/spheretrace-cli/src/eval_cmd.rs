@@ -3,7 +3,7 @@
 use std::io::Write as _;
 use std::path::Path;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{Context, Result};
 use spheretrace_field::npy;
 use spheretrace_render::output::{self, EncodeError};
 
@@ -32,7 +32,9 @@ pub fn read_points(path: &Path) -> Result<Vec<[f64; 3]>> {
     let (shape, data) = npy::read_npy_any(path, &limits)?;
     if shape.len() != 2 || shape[1] != 3 {
         let dims: Vec<String> = shape.iter().map(|d| d.to_string()).collect();
-        bail!("expected an (N, 3) array of points, got shape ({})", dims.join(", "));
+        return Err(
+            crate::UserError(format!("expected an (N, 3) array of points, got shape ({})", dims.join(", "))).into()
+        );
     }
     Ok(data.chunks_exact(3).map(|c| [c[0] as f64, c[1] as f64, c[2] as f64]).collect())
 }

@@ -288,15 +288,15 @@ impl CheckJob {
     }
 }
 
-/// Checks `--resolution`, `--max-samples` and that OUTPUT is a writable `.npy`.
-fn grid_args(grid: &GridArgs, output: &Path) -> Result<spheretrace_field::Limits> {
+/// Checks `--resolution`, `--max-grid-samples` and that OUTPUT is a writable `.npy`.
+fn grid_args(grid: &GridArgs, max_samples: Option<usize>, output: &Path) -> Result<spheretrace_field::Limits> {
     if !(2..=MAX_RESOLUTION).contains(&grid.resolution) {
         bail!("invalid --resolution {}: must be in 2..={MAX_RESOLUTION}", grid.resolution);
     }
     let mut limits = spheretrace_field::Limits::default();
-    if let Some(n) = grid.max_samples {
+    if let Some(n) = max_samples {
         if n < 8 {
-            bail!("invalid --max-samples {n}: must be at least 8");
+            bail!("invalid --max-grid-samples {n}: must be at least 8");
         }
         limits.max_samples = n;
     }
@@ -325,9 +325,18 @@ pub fn parse_bounds(spec: &str) -> Result<spheretrace_core::Aabb> {
 
 impl BakeJob {
     fn from_args(args: BakeArgs) -> Result<BakeJob> {
-        let limits = grid_args(&args.grid, &args.output)?;
+        let limits = grid_args(&args.grid, args.params.max_grid_samples, &args.output)?;
         let bounds = args.bounds.as_deref().map(parse_bounds).transpose()?;
         let scene = load_scene(&args.scene, &args.params.set)?;
+        let b = scene.shape.bounds();
+        if bounds.is_none() && !b.is_empty() && !b.is_finite() {
+            bail!(
+                "scene '{}' is unbounded (its bounding box is {} .. {}): give the box to sample with --bounds XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX",
+                args.scene,
+                b.min,
+                b.max
+            );
+        }
         let options = spheretrace_field::BakeOptions { bounds, resolution: args.grid.resolution, limits };
         Ok(BakeJob { scene_name: args.scene, scene, output: args.output, options, quiet: args.grid.quiet })
     }
@@ -335,7 +344,7 @@ impl BakeJob {
 
 impl ImportJob {
     fn from_args(args: ImportArgs) -> Result<ImportJob> {
-        let limits = grid_args(&args.grid, &args.output)?;
+        let limits = grid_args(&args.grid, args.max_grid_samples, &args.output)?;
         if !args.mesh.is_file() {
             bail!("mesh {}: no such file", args.mesh.display());
         }

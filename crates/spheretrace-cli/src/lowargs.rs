@@ -163,7 +163,7 @@ pub struct ParamArgs {
     #[arg(long)]
     pub allow_outside_paths: bool,
 
-    /// The most samples a grid loaded or baked by a script may have [default: 2·512³ = 268435456].
+    /// The most samples a grid may have: one that grid() loads or mesh() bakes, and the grid that bake writes [default: 2·512³ = 268435456, 1 GiB of float32].
     #[arg(long, value_name = "N")]
     pub max_grid_samples: Option<usize>,
 }
@@ -245,9 +245,13 @@ pub struct ImportArgs {
     #[command(flatten)]
     pub grid: GridArgs,
 
-    /// Padding around the mesh's bounding box, as a fraction of its largest extent.
-    #[arg(long, value_name = "F", default_value_t = 0.1)]
+    /// Padding around the mesh's bounding box, as a fraction of its largest extent (0..=10).
+    #[arg(long, value_name = "F", default_value_t = 0.1, allow_negative_numbers = true)]
     pub padding: f32,
+
+    /// The most samples the grid may have [default: 2·512³ = 268435456, 1 GiB of float32].
+    #[arg(long, value_name = "N")]
+    pub max_grid_samples: Option<usize>,
 }
 
 /// Grid size options of `bake` and `import`.
@@ -256,10 +260,6 @@ pub struct GridArgs {
     /// Samples along the longest axis (2..=4096); the other axes get the same spacing.
     #[arg(long, value_name = "N")]
     pub resolution: usize,
-
-    /// The most samples a grid may have [default: 2·512³ = 268435456, 1 GiB of float32].
-    #[arg(long, value_name = "N")]
-    pub max_samples: Option<usize>,
 
     /// Print no progress bar and no summary.
     #[arg(short, long)]

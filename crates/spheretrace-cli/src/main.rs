@@ -4,8 +4,10 @@
 //! validated into [`hiargs::HiArgs`] (scene loaded, options within limits,
 //! output paths writable) before anything is rendered. Every failure is
 //! reported as one line, `spheretrace: error: ` followed by the whole
-//! error chain, with a non-zero exit code: 2 for a bad command line, 1 for
-//! a failure while running.
+//! error chain, with a non-zero exit code, the same for every subcommand:
+//! 2 for a user error (a bad command line, scene script, or input file:
+//! mesh, grid, points), 1 for a failure of the run itself (a file that
+//! cannot be written, a render that fails).
 
 mod bake_cmd;
 mod bench_cmd;
@@ -44,9 +46,34 @@ fn main() -> ExitCode {
         Err(err) if is_broken_pipe(&err) => ExitCode::SUCCESS,
         Err(err) => {
             print_error(&err);
-            ExitCode::FAILURE
+            ExitCode::from(if is_user_error(&err) { 2 } else { 1 })
         }
     }
+}
+
+/// A problem with what the user gave (found while running, e.g. in the
+/// contents of an input file): exit code 2.
+#[derive(Debug)]
+pub struct UserError(pub String);
+
+impl std::fmt::Display for UserError {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for UserError {}
+
+/// Whether a failure while running comes from the user's input: a scene
+/// script, a [`UserError`], or a field error about an input's contents
+/// (not an I/O failure).
+fn is_user_error(err: &anyhow::Error) -> bool {
+    err.chain().any(|e| {
+        e.is::<scene_arg::ScriptError>()
+            || e.is::<UserError>()
+            || e.downcast_ref::<spheretrace_field::FieldError>()
+                .is_some_and(|f| !matches!(f, spheretrace_field::FieldError::Io { .. }))
+    })
 }
 
 fn run(hi: HiArgs) -> anyhow::Result<()> {
@@ -134,9 +161,19 @@ fn clap_error(err: clap::Error) -> ExitCode {
                     .filter(|l| !l.starts_with("Usage:") && !l.starts_with("For more information"))
                     .map(|l| l.strip_prefix("error: ").unwrap_or(l)),
             );
-            eprintln!("spheretrace: error: {msg} (see 'spheretrace --help')");
+            eprintln!("spheretrace: error: {msg} (see '{}')", help_command());
             ExitCode::from(2)
         }
+    }
+}
+
+/// `spheretrace SUBCOMMAND --help` for the subcommand on the command line,
+/// or `spheretrace --help` when there is none.
+fn help_command() -> String {
+    let cmd = <LowArgs as clap::CommandFactory>::command();
+    match std::env::args().skip(1).find(|a| !a.starts_with('-')) {
+        Some(sub) if cmd.find_subcommand(&sub).is_some() => format!("spheretrace {sub} --help"),
+        _ => "spheretrace --help".to_string(),
     }
 }
 
@@ -157,4 +194,22 @@ fn install_panic_hook() {
         let at = info.location().map(|l| format!(" at {}:{}", l.file(), l.line())).unwrap_or_default();
         eprintln!("spheretrace: error: internal error (a bug): {}{at}", one_line(&msg));
     }));
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn input_problems_are_user_errors_and_io_failures_are_not() {
+        let io = anyhow::Error::new(spheretrace_field::FieldError::Io {
+            path: "out.npy".into(),
+            source: io::Error::other("disk full"),
+        });
+        assert!(!is_user_error(&io.context("cannot write")));
+        let parse = spheretrace_field::FieldError::MeshParse { path: "m.obj".into(), reason: "line 3".into() };
+        assert!(is_user_error(&anyhow::Error::new(parse).context("cannot import")));
+        assert!(is_user_error(&anyhow::Error::new(UserError("bad points".into()))));
+        assert!(!is_user_error(&anyhow::anyhow!("rendering failed")));
+    }
 }

@@ -432,3 +432,103 @@ fn killed_render_leaves_no_file() {
     assert_eq!(fs::read(dir.path().join("out.png")).unwrap(), b"precious");
     assert_eq!(files_in(dir.path()), ["out.png"]);
 }
+
+/// A float32 .npy array of `shape` filled with zeros.
+fn write_zeros_npy(path: &Path, shape: &[usize]) {
+    let n: usize = shape.iter().product();
+    let dims: Vec<String> = shape.iter().map(|d| format!("{d},")).collect();
+    let mut header = format!("{{'descr': '<f4', 'fortran_order': False, 'shape': ({}), }}", dims.join(" "));
+    while (10 + header.len() + 1) % 64 != 0 {
+        header.push(' ');
+    }
+    header.push('\n');
+    let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+    bytes.extend((header.len() as u16).to_le_bytes());
+    bytes.extend(header.as_bytes());
+    bytes.extend(std::iter::repeat_n(0u8, 4 * n));
+    fs::write(path, bytes).unwrap();
+}
+
+#[test]
+fn exit_codes_are_the_same_for_every_subcommand() {
+    let dir = tempfile::tempdir().unwrap();
+    let d = dir.path();
+    fs::write(d.join("s.rhai"), "sphere(1)").unwrap();
+    fs::write(d.join("broken.rhai"), "sphere(1").unwrap();
+    fs::write(d.join("t.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n").unwrap();
+    fs::write(d.join("bad.obj"), "v 0 0 0\nv 1 0 0\nv 0 x 0\nf 1 2 3\n").unwrap();
+    write_zeros_npy(&d.join("pts.npy"), &[4, 3]);
+    write_zeros_npy(&d.join("flat.npy"), &[4, 2]);
+    let small = ["--width", "8", "--height", "8"];
+    // (subcommand, a successful run, a user error found while running or loading)
+    let cases: Vec<(&str, Vec<&str>, Vec<&str>)> = vec![
+        (
+            "render",
+            [&["render", "s.rhai", "-o", "o.png", "-q"][..], &small].concat(),
+            vec!["render", "broken.rhai", "-o", "o.png"],
+        ),
+        ("scenes", vec!["scenes"], vec![]),
+        (
+            "eval",
+            vec!["eval", "s.rhai", "--points", "pts.npy", "-o", "e.npy"],
+            vec!["eval", "s.rhai", "--points", "flat.npy", "-o", "e.npy"],
+        ),
+        ("check", vec!["check", "s.rhai"], vec!["check", "broken.rhai"]),
+        (
+            "bake",
+            vec!["bake", "s.rhai", "-o", "b.npy", "--resolution", "8", "-q"],
+            vec!["bake", "broken.rhai", "-o", "b.npy", "--resolution", "8"],
+        ),
+        (
+            "import",
+            vec!["import", "t.obj", "-o", "i.npy", "--resolution", "8", "-q"],
+            vec!["import", "bad.obj", "-o", "i.npy", "--resolution", "8"],
+        ),
+        (
+            "diagram",
+            vec!["diagram", "s.rhai", "-o", "d.svg", "--plane", "z=0"],
+            vec!["diagram", "broken.rhai", "-o", "d.svg", "--plane", "z=0"],
+        ),
+        (
+            "slice",
+            vec!["slice", "s.rhai", "-o", "l.svg", "--plane", "z=0"],
+            vec!["slice", "broken.rhai", "-o", "l.svg", "--plane", "z=0"],
+        ),
+        (
+            "bench",
+            [
+                &["bench", "--scene", "s.rhai", "--repeat", "1", "--no-eval", "--engine", "program", "--march", "hart"]
+                    [..],
+                &small,
+            ]
+            .concat(),
+            vec!["bench", "--scene", "broken.rhai", "--repeat", "1"],
+        ),
+    ];
+    for (sub, ok, user) in &cases {
+        let out = spheretrace(ok, d);
+        assert_eq!(out.status.code(), Some(0), "{sub}: {}", stderr(&out));
+        // A usage error names the subcommand's help.
+        let out = spheretrace(&[sub, "--no-such-option"], d);
+        let err = assert_clean_failure(&out, sub);
+        assert_eq!(out.status.code(), Some(2), "{sub}: {err}");
+        assert!(err.contains(&format!("(see 'spheretrace {sub} --help')")), "{sub}: {err}");
+        if !user.is_empty() {
+            let out = spheretrace(user, d);
+            assert_eq!(out.status.code(), Some(2), "{sub}: {}", stderr(&out));
+        }
+    }
+    let out = spheretrace(&["--no-such-option"], d);
+    assert!(assert_clean_failure(&out, "top level").contains("(see 'spheretrace --help')"));
+}
+
+#[test]
+fn import_padding_takes_negative_numbers_to_reject_them_by_range() {
+    let dir = tempfile::tempdir().unwrap();
+    fs::write(dir.path().join("t.obj"), "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n")
+        .unwrap();
+    let out = spheretrace(&["import", "t.obj", "-o", "i.npy", "--resolution", "8", "--padding", "-0.1"], dir.path());
+    let err = assert_clean_failure(&out, "--padding -0.1");
+    assert!(err.contains("invalid --padding -0.1: must be in 0..=10"), "{err}");
+    assert_eq!(out.status.code(), Some(2));
+}

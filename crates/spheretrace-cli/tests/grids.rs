@@ -50,8 +50,9 @@ fn bake_honours_explicit_bounds_and_rejects_bad_ones() {
     let out = dir.path().join("p.npy");
     // Unbounded without --bounds: a clear error, nothing written.
     let r = spheretrace(&["bake", s(&scene), "-o", s(&out), "--resolution", "16"]);
-    assert!(!r.status.success());
-    assert!(String::from_utf8_lossy(&r.stderr).contains("unbounded"));
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("unbounded") && err.contains("--bounds XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX"), "{err}");
     assert!(!out.exists());
     let r = spheretrace(&["bake", s(&scene), "-o", s(&out), "--resolution", "16", "--bounds", "-2,-2,-2,2,2,2", "-q"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -62,7 +63,7 @@ fn bake_honours_explicit_bounds_and_rejects_bad_ones() {
         let err = String::from_utf8_lossy(&r.stderr);
         assert!(!r.status.success() && err.contains("--bounds") && err.lines().count() == 1, "{bad}: {err}");
     }
-    for (flag, value) in [("--resolution", "1"), ("--resolution", "5000"), ("--max-samples", "1")] {
+    for (flag, value) in [("--resolution", "1"), ("--resolution", "5000"), ("--max-grid-samples", "1")] {
         let mut args = vec!["bake", s(&scene), "-o", s(&out), "--bounds", "-2,-2,-2,2,2,2"];
         if flag != "--resolution" {
             args.extend(["--resolution", "16"]);
@@ -81,7 +82,7 @@ fn bake_honours_explicit_bounds_and_rejects_bad_ones() {
         "64",
         "--bounds",
         "-2,-2,-2,2,2,2",
-        "--max-samples",
+        "--max-grid-samples",
         "1000",
     ]);
     assert!(!r.status.success());

@@ -133,7 +133,8 @@ pub fn markdown() -> String {
          (`Shape::lipschitz`), so shapes labelled \"not a bound\" still render\n\
          correctly, only with smaller steps.\n\n\
          Conventions: `p` is the query point, `q` the point handed to the child,\n\
-         `D` the child's distance. Angles are in degrees in user-facing APIs.\n",
+         `D` the child's distance. Angles are in degrees, except the rates of\n\
+         `twist` and `bend`, in radians per unit of length.\n",
     );
     let kinds = [Kind::Primitive, Kind::Combinator, Kind::Transform, Kind::Domain, Kind::Material];
     for kind in kinds {

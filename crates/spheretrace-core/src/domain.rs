@@ -454,8 +454,8 @@ pub static CATALOG: &[OpInfo] = &[
     OpInfo {
         name: "twist",
         kind: Kind::Domain,
-        params: &[Param { name: "k", ty: "float", doc: "radians of twist per unit of y" }],
-        summary: "Twists the shape about the y axis.",
+        params: &[Param { name: "k", ty: "float", doc: "twist in radians per unit of y (not degrees)" }],
+        summary: "Twists the shape about the y axis by k radians (not degrees) per unit of y.",
         formula: "D(cos(ky)·x - sin(ky)·z, y, sin(ky)·x + cos(ky)·z)",
         exactness: Exactness::Lipschitz,
         lipschitz: "sqrt((t + sqrt(t²-4))/2), t = 2 + (kR)², R = the child's radius about y",
@@ -464,8 +464,8 @@ pub static CATALOG: &[OpInfo] = &[
     OpInfo {
         name: "bend",
         kind: Kind::Domain,
-        params: &[Param { name: "k", ty: "float", doc: "radians of bend per unit of x" }],
-        summary: "Bends the shape in the xy plane.",
+        params: &[Param { name: "k", ty: "float", doc: "bend in radians per unit of x (not degrees)" }],
+        summary: "Bends the shape in the xy plane by k radians (not degrees) per unit of x.",
         formula: "D(cos(kx)·x - sin(kx)·y, sin(kx)·x + cos(kx)·y, z)",
         exactness: Exactness::Lipschitz,
         lipschitz: "1 + |k|·R, R = the child's radius about z",

@@ -232,7 +232,7 @@ impl Sphere {
     pub const INFO: OpInfo = OpInfo {
         name: "sphere",
         kind: Kind::Primitive,
-        params: &[Param { name: "radius", ty: "float", doc: "radius r > 0" }],
+        params: &[Param { name: "radius", ty: "float", doc: "radius r >= 0 (0 is an empty shape, and loading warns)" }],
         summary: "A sphere of radius r centred at the origin.",
         formula: "|p| - r",
         exactness: Exactness::Exact,

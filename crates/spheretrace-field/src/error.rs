@@ -33,7 +33,7 @@ pub enum FieldError {
     FortranOrder { path: PathBuf },
     #[error("{}: array has rank {rank} (shape {shape:?}); a grid is 3-dimensional, indexed [z][y][x]", path.display())]
     WrongRank { path: PathBuf, rank: usize, shape: Vec<usize> },
-    #[error("{}: shape {shape:?} has {samples} samples, more than the limit of {max} (raise it with the maximum-size option)", path.display())]
+    #[error("{}: shape {shape:?} has {samples} samples, more than the limit of {max} (raise the limit with --max-grid-samples)", path.display())]
     TooLarge { path: PathBuf, shape: Vec<usize>, samples: u128, max: usize },
     #[error("{}: header shape {shape:?} needs {expected} bytes of data but the file holds {actual}", path.display())]
     ShapeMismatch { path: PathBuf, shape: Vec<usize>, expected: u64, actual: u64 },
@@ -53,11 +53,11 @@ pub enum FieldError {
     },
     #[error("bad grid: {0}")]
     BadGrid(#[from] GridError),
-    #[error("cannot bake an unbounded shape without explicit bounds (its bounding box is {min} .. {max})")]
+    #[error("cannot bake an unbounded shape without explicit bounds (its bounding box is {min} .. {max}); give the box to sample with --bounds XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX")]
     Unbounded { min: glam::Vec3, max: glam::Vec3 },
     #[error("resolution {resolution} is too small: a grid needs at least 2 samples per axis")]
     BadResolution { resolution: usize },
-    #[error("a {dims:?} grid has more samples than the limit of {max} (raise it with the maximum-size option)")]
+    #[error("a {dims:?} grid has more samples than the limit of {max} (raise the limit with --max-grid-samples)")]
     GridTooLarge { dims: [usize; 3], max: usize },
 
     // --- meshes -------------------------------------------------------------------
@@ -69,7 +69,7 @@ pub enum FieldError {
     NoTriangles { path: PathBuf, report: MeshReport },
 
     // --- paths ----------------------------------------------------------------------
-    #[error("{}: outside the scene's folder {} (allow it with the CLI flag for outside paths)", path.display(), root.display())]
+    #[error("{}: outside the scene's folder {} (allow it with --allow-outside-paths)", path.display(), root.display())]
     OutsideRoot { path: PathBuf, root: PathBuf },
 }
 

@@ -303,3 +303,18 @@ fn mesh_grid_in_csg_with_analytic_shapes() {
     assert!(cut.distance(Vec3::new(0.8, 0.0, 0.0)) > 0.0);
     assert!(cut.distance(Vec3::new(-0.8, 0.0, 0.0)) < 0.0);
 }
+
+#[test]
+fn obj_errors_name_the_line() {
+    let dir = tempfile::tempdir().unwrap();
+    for (text, want) in [
+        ("v 0 0 0\nv 1 0 0\n# comment\nv 0 x 0\nf 1 2 3\n", "line 4: OBJ: position parse error: `v 0 x 0`"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\n\nf 1 2 3\nf 1 2 9\n", "line 6: OBJ: face vertex index out of bounds: `f 1 2 9`"),
+        ("v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 q\n", "line 4: OBJ: face parse error: `f 1 2 q`"),
+    ] {
+        let path = tmp(&dir, "bad.obj");
+        std::fs::write(&path, text).unwrap();
+        let e = load_mesh(&path).unwrap_err().to_string();
+        assert!(e.contains(want), "{text:?}: {e}");
+    }
+}

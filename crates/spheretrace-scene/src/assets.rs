@@ -205,8 +205,7 @@ impl Assets {
     }
 }
 
-const OUTSIDE_HELP: &str =
-    "help: copy the file next to the scene, or allow outside paths (LoadOptions::allow_outside_paths)";
+const OUTSIDE_HELP: &str = "help: copy the file next to the scene, or allow outside paths with --allow-outside-paths";
 
 /// Whether `name` is absolute or climbs above its starting folder, judged
 /// from its text alone.

@@ -68,10 +68,10 @@ fn group_intro(g: Group) -> Option<&'static str> {
     Some(match g {
         Group::Scene => "Everything but the shape. Maps take only the keys listed; an unknown key is an error that names the valid ones.",
         Group::Primitive => "Centred at the origin; move them with transforms.",
-        Group::Combinator => "`union` and `intersection` take 1 to 16 shapes, or one array of shapes: `union(a, b, c)`, `union(shapes)`. All of them can also be called as methods: `a.smooth_union(b, 0.3)`.",
+        Group::Combinator => "`union` and `intersection` take 1 to 16 shapes as arguments, or one array of any number of shapes: `union(a, b, c)`, `union(shapes)`. All of them can also be called as methods: `a.smooth_union(b, 0.3)`.",
         Group::Operator => "Binary operators on two shapes. `a |= b` and friends work too.",
         Group::Transform => "Methods on a shape (`s.translate(1, 0, 0)`), also callable as functions (`translate(s, 1, 0, 0)`). Chained calls apply in reading order. Angles are in degrees, right-handed.",
-        Group::Domain => "Methods on a shape that remap space or offset the field.",
+        Group::Domain => "Methods on a shape that remap space or offset the field. `twist` and `bend` take radians per unit of length, not degrees.",
         Group::Material => "Materials tag a subtree; the innermost tag wins. Colours are linear RGB in 0..1.",
         Group::Helper => "Functions for building scenes; they do not make shapes (except `empty`).",
     })

@@ -17,7 +17,7 @@ use std::fmt::{self, Write as _};
 
 use rhai::{EvalAltResult, ParseErrorType, Position};
 
-use crate::registry::Registry;
+use crate::registry::{Registry, Ty, MAX_VARIADIC};
 use crate::value::rhai_type_to_script;
 use crate::Limits;
 
@@ -435,6 +435,16 @@ impl ErrorContext<'_> {
                 format!(
                     "operator `{name}` expects two shapes (`a {name} b` is {}), got {got}",
                     lower_first(op.summary.trim_end_matches('.'))
+                ),
+            );
+        }
+        let variadic = self.registry.overloads(name).any(|e| e.params.len() == 1 && e.params[0].ty == Ty::Shapes);
+        if variadic && args.len() > MAX_VARIADIC && args.iter().all(|a| a == "shape") {
+            return mk(
+                ErrorKind::Type,
+                format!(
+                    "{name}() takes at most {MAX_VARIADIC} shapes as separate arguments, got {}; pass any number as one array: {name}([a, b, ...])",
+                    args.len()
                 ),
             );
         }

@@ -1289,7 +1289,7 @@ fn helpers(b: &mut Builder) {
         Group::Helper,
         false,
         &[
-            ("h", Ty::Float, "hue in turns (0..1 wraps around)"),
+            ("h", Ty::Float, "hue in turns, not degrees: 0..1 is once around the colour wheel, and it wraps"),
             ("s", Ty::Float, "saturation 0..1"),
             ("v", Ty::Float, "value 0..1"),
         ],

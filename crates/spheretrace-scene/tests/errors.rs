@@ -248,3 +248,20 @@ fn tabs_keep_the_caret_aligned() {
     let e = expect("\tlet s = spher(1);\ns", ErrorKind::UnknownFunction, 1, 10, "spher");
     assert!(e.to_string().contains("\n  | \t        ^^^^^"), "{e}");
 }
+
+#[test]
+fn union_of_seventeen_shapes_says_the_limit_and_the_array_form() {
+    let args = vec!["sphere(1)"; 17].join(", ");
+    let e = expect(
+        &format!("union({args})"),
+        ErrorKind::Type,
+        1,
+        1,
+        "union() takes at most 16 shapes as separate arguments, got 17; pass any number as one array: union([a, b, ...])",
+    );
+    drop(e);
+    let e = err(&format!("intersection({args})"));
+    assert!(e.message().contains("intersection() takes at most 16 shapes"), "{e}");
+    let list = vec!["sphere(1)"; 40].join(", ");
+    assert!(load_str(&format!("union([{list}])"), "scene.rhai", &LoadOptions::default()).is_ok());
+}

@@ -185,8 +185,14 @@ fn read_obj(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
     // Positions are indexed directly (no single_index), so shared vertices
     // stay shared and open edges can be counted.
     let options = tobj::LoadOptions { triangulate: true, single_index: false, ignore_points: true, ignore_lines: true };
-    let (models, _materials) = tobj::load_obj(path, &options)
-        .map_err(|e| FieldError::MeshParse { path: path.to_path_buf(), reason: format!("OBJ: {e}") })?;
+    let (models, _materials) = tobj::load_obj(path, &options).map_err(|e| {
+        let text = std::fs::read(path).map(|b| String::from_utf8_lossy(&b).into_owned()).unwrap_or_default();
+        let reason = match obj_error_line(&text, &e) {
+            Some((n, line)) => format!("line {n}: OBJ: {e}: `{}`", line.chars().take(60).collect::<String>()),
+            None => format!("OBJ: {e}"),
+        };
+        FieldError::MeshParse { path: path.to_path_buf(), reason }
+    })?;
     let mut vertices = Vec::new();
     let mut faces = Vec::new();
     for m in &models {
@@ -198,6 +204,34 @@ fn read_obj(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
         );
     }
     Ok((vertices, faces))
+}
+
+/// The first line (1-based, with its text) that has the problem `err`
+/// names: tobj reports what went wrong but not where.
+fn obj_error_line<'a>(text: &'a str, err: &tobj::LoadError) -> Option<(usize, &'a str)> {
+    use tobj::LoadError as E;
+    let floats = |rest: &[&str], n: usize| rest.len() >= n && rest[..n].iter().all(|t| t.parse::<f32>().is_ok());
+    let positions = text.lines().filter(|l| l.split_whitespace().next() == Some("v")).count() as i64;
+    let index_ok = |t: &str| {
+        let v = t.split('/').next().unwrap_or("");
+        v.parse::<i64>().is_ok_and(|i| i != 0 && i <= positions && -i <= positions)
+    };
+    text.lines().enumerate().find_map(|(i, line)| {
+        let mut words = line.split_whitespace();
+        let key = words.next()?;
+        let rest: Vec<&str> = words.collect();
+        let bad = match (err, key) {
+            (E::PositionParseError, "v") => !floats(&rest, 3),
+            (E::NormalParseError, "vn") => !floats(&rest, 3),
+            (E::TexcoordParseError, "vt") => !floats(&rest, 1),
+            (E::FaceParseError | E::InvalidPolygon, "f") => {
+                rest.len() < 3 || rest.iter().any(|t| t.split('/').next().unwrap_or("").parse::<i64>().is_err())
+            }
+            (E::FaceVertexOutOfBounds, "f") => !rest.iter().all(|t| index_ok(t)),
+            _ => false,
+        };
+        bad.then_some((i + 1, line.trim()))
+    })
 }
 
 /// Reads a PLY file (ASCII or binary) with `ply-rs-bw`: the `vertex`
