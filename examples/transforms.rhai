@@ -3,7 +3,7 @@
 // Chained calls apply in reading order. The orthographic camera shows the
 // shapes without perspective, like a technical drawing.
 
-camera(#{ eye: [0, 4, 10], target: [0, 0.5, 0], ortho: true, height: 3.2 });
+camera(#{ eye: [0, 4, 10], target: [0, 0.6, 0], ortho: true, height: 5.8 });
 sun(#{ direction: [-0.5, -1, -0.6], softness: 0.04 });
 
 let block = box(0.4, 0.4, 0.4).round(0.04);

@@ -1546,7 +1546,7 @@ mod tests {
             return;
         };
         let portable = Evaluator::with_backend(Backend::Portable).expect("always available");
-        for name in ["default", "many", "spheres", "csg"] {
+        for name in ["default", "many", "spheres", "csg_piece"] {
             let scene = crate::scenes::builtin(name).expect("a built-in scene");
             let data = PreparedField::new(&scene.shape, true);
             let camera = RayGenerator::new(&scene.camera, 64, 36).expect("a camera");
@@ -1608,7 +1608,7 @@ mod tests {
     /// candidates survive the call.
     #[test]
     fn rays_anywhere_march_as_one_ray_marches() {
-        for name in ["default", "csg", "spheres", "figure1"] {
+        for name in ["default", "csg_piece", "spheres", "ball_on_plane"] {
             let scene = crate::scenes::builtin(name).expect("a built-in scene");
             let data = PreparedField::new(&scene.shape, true);
             let mut field = Field::prepared(&data);

@@ -4,8 +4,8 @@
 //! |-----------|----------|
 //! | `default` | a sphere, a rounded box, a smooth blob, a CSG piece, a capsule, a torus and a mirror ball on a ground plane; soft shadows, AO, a reflection and fog; looks right at 1280×720 |
 //! | `spheres` | a sphere of radius 1 and a box beside it |
-//! | `figure1` | a sphere above a ground plane, like Figure 1 of the paper |
-//! | `csg`     | a sphere intersected with a box, minus three cylinders along the axes |
+//! | `ball_on_plane` | a sphere above a ground plane, like Figure 1 of the paper (the example `examples/figure1.rhai` is its own scene) |
+//! | `csg_piece` | a sphere intersected with a box, minus three cylinders along the axes (not `examples/csg.rhai`, which has a ground plane) |
 //! | `many`    | benchmark (b): 64 spheres of radius 0.15 at {−1, −⅓, ⅓, 1}³, a plain union |
 //! | `lattice` | benchmark (c): 10,000 primitives (spheres and boxes) in two staggered 100 × 50 layers |
 //!
@@ -19,7 +19,7 @@ use crate::scene::{Background, Camera, Light, Projection, Scene, Settings};
 
 /// The names accepted by [`builtin`], `default` first.
 pub fn builtin_names() -> &'static [&'static str] {
-    &["default", "spheres", "figure1", "csg", "many", "lattice"]
+    &["default", "spheres", "ball_on_plane", "csg_piece", "many", "lattice"]
 }
 
 /// The built-in scene called `name`, or `None`.
@@ -27,8 +27,8 @@ pub fn builtin(name: &str) -> Option<Scene> {
     match name {
         "default" => Some(default_scene()),
         "spheres" => Some(spheres()),
-        "figure1" => Some(figure1()),
-        "csg" => Some(csg()),
+        "ball_on_plane" => Some(figure1()),
+        "csg_piece" => Some(csg()),
         "many" => Some(many()),
         "lattice" => Some(lattice()),
         _ => None,

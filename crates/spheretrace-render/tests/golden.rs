@@ -98,12 +98,12 @@ fn golden_spheres() {
 
 #[test]
 fn golden_figure1() {
-    check("figure1", &builtin("figure1").unwrap(), 1);
+    check("ball_on_plane", &builtin("ball_on_plane").unwrap(), 1);
 }
 
 #[test]
 fn golden_csg() {
-    check("csg", &builtin("csg").unwrap(), 1);
+    check("csg_piece", &builtin("csg_piece").unwrap(), 1);
 }
 
 #[test]
@@ -161,7 +161,7 @@ fn golden_hard_ortho_fog() {
 /// The classic soft-shadow estimate and strong AO.
 #[test]
 fn golden_soft_classic_ao() {
-    let mut scene = builtin("figure1").unwrap();
+    let mut scene = builtin("ball_on_plane").unwrap();
     scene.settings.shadows = ShadowMode::SoftClassic;
     scene.settings.ao = Some(spheretrace_render::AmbientOcclusion { samples: 6, step: 0.15, strength: 2.0 });
     scene.shape = scene.shape | sphere(0.4).translate(1.3, 0.4, 0.5).color(0.9, 0.9, 0.2);

@@ -29,7 +29,7 @@ fn sphere_and_plane(epsilon: Epsilon) -> Scene {
             up: Vec3::Y,
             projection: Projection::Perspective { fov_degrees: 50.0 },
         },
-        lights: builtin("figure1").unwrap().lights,
+        lights: builtin("ball_on_plane").unwrap().lights,
         settings: Settings { epsilon, ..Settings::default() },
     }
 }

@@ -134,3 +134,35 @@ fn render_gallery() {
         println!("{} {:.2}s, {:.1} steps/ray", out.display(), t.elapsed().as_secs_f64(), stats.mean_steps());
     }
 }
+
+/// A name means one scene: no built-in scene shares its name with an
+/// example, which would be a different scene under the same name.
+#[test]
+fn built_in_scene_names_are_not_example_names() {
+    for name in spheretrace_render::scenes::builtin_names() {
+        assert!(!examples_dir().join(format!("{name}.rhai")).exists(), "built-in `{name}` and examples/{name}.rhai");
+    }
+}
+
+/// The transforms example at the gallery's 3:2 aspect: no shape but the
+/// ground reaches the left or right edge of the frame.
+#[test]
+fn the_transforms_example_is_in_frame_at_the_gallery_aspect() {
+    let mut scene = example("transforms");
+    let Node::Union(children) = scene.shape.node() else { panic!("transforms is a union") };
+    let shapes: Vec<_> = children.iter().filter(|c| c.bounds().is_finite()).cloned().collect();
+    assert_eq!(shapes.len(), 6);
+    scene.shape = spheretrace_core::union(shapes);
+    let opts = RenderOptions {
+        width: 96,
+        height: 64,
+        channels: spheretrace_render::Channels::DEPTH,
+        ..RenderOptions::default()
+    };
+    let (frame, _) = render(&scene, &opts, &|_, _| {}).expect("render");
+    for y in 0..64 {
+        for x in [0, 1, 94, 95] {
+            assert!(frame.depth[y * 96 + x].is_infinite(), "a shape at the frame's edge ({x}, {y})");
+        }
+    }
+}
