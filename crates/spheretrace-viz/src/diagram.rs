@@ -118,8 +118,8 @@ pub fn diagram(shape: &Shape, opts: &DiagramOptions) -> Result<Figure, VizError>
     let (w, h) = (opts.width as f32, opts.height as f32);
     // Text is drawn in a 5x7 bitmap font in PNGs: 7 or 14 pixels tall.
     let font = if w.min(h) >= 400.0 { 14.0 } else { 7.0 };
-    let (left, bottom, top) = (4.5 * font, 2.6 * font, 2.0 * font);
-    let right = if opts.colorbar { 6.5 * font } else { 1.5 * font };
+    let (left, bottom, top) = (4.5 * font, 2.6 * font, 2.8 * font);
+    let right = if opts.colorbar { 8.5 * font } else { 1.5 * font };
     let plot_area = [left, top, (w - left - right).max(8.0), (h - top - bottom).max(8.0)];
     let view =
         opts.view.unwrap_or_else(|| auto_view(shape, &opts.plane, &traces)).with_aspect(plot_area[2] / plot_area[3]);
@@ -132,7 +132,13 @@ pub fn diagram(shape: &Shape, opts: &DiagramOptions) -> Result<Figure, VizError>
     let (sw, sh) = (plot_area[2].round().max(2.0) as usize, plot_area[3].round().max(2.0) as usize);
     let slice = Slice::sample(shape, &opts.plane, &view, sw, sh);
     let (lo, hi) = slice.range();
-    let range = lo.abs().max(hi.abs()).max(1e-6);
+    // A plane that lies in a surface (y = 0 on a ground plane) has D = 0,
+    // to rounding, all over: the colour scale keeps a span of a twentieth
+    // of the view, so that the map shows the surface's colour and the bar
+    // readable ticks, and a note says why the map is plain.
+    let size = view.size().max_element();
+    let largest = lo.abs().max(hi.abs());
+    let range = largest.max(0.05 * size);
     let rgb = slice.values.iter().flat_map(|&d| signed_color(d / range)).collect();
     fig.plot_item(
         "field",
@@ -159,6 +165,15 @@ pub fn diagram(shape: &Shape, opts: &DiagramOptions) -> Result<Figure, VizError>
     }
     for line in slice.contour(0.0) {
         fig.plot_item("surface", Shape2::Polyline { points: to_px(&line), pen: Pen::solid(INK, 2.2) });
+    }
+    if largest <= 1e-4 * size {
+        let [x0, y0, pw, ph] = plot_area;
+        let at = Vec2::new(x0 + 0.5 * pw, y0 + 0.5 * ph);
+        let text = "D = 0 all over: the plane lies in a surface".to_string();
+        fig.plot_item(
+            "note",
+            Shape2::Text { at, text, size: font, color: INK, anchor: Anchor::Middle, halo: Some(HALO) },
+        );
     }
 
     for tr in &traces {
@@ -335,7 +350,8 @@ fn draw_axes(fig: &mut Figure, map: &Mapping, plane: &Plane, font: f32) {
         "axis",
         Shape2::Text { at, text: u_name.to_string(), size: font, color: INK, anchor: Anchor::End, halo: None },
     );
-    let at = Vec2::new(x0 - 7.0, y0 - 0.5 * font);
+    // Above the plot, with a font height of room above it.
+    let at = Vec2::new(x0 - 7.0, y0 - 0.6 * font);
     fig.item(
         "axis",
         Shape2::Text { at, text: v_name.to_string(), size: font, color: INK, anchor: Anchor::End, halo: None },
@@ -396,5 +412,65 @@ mod tests {
         assert_eq!(tick_label(0.1 + 0.2, 0.1), "0.3");
         assert_eq!(tick_label(-0.0, 0.5), "0.0");
         assert_eq!(tick_label(2.0, 1.0), "2");
+    }
+
+    fn slice_options(plane: &str) -> DiagramOptions {
+        DiagramOptions {
+            plane: plane.parse().unwrap(),
+            rays: Vec::new(),
+            width: 800,
+            height: 600,
+            contours: 6,
+            view: Some("-2,-2:2,2".parse().unwrap()),
+            colorbar: true,
+            trace: TraceParams { max_steps: 64, max_distance: 100.0, epsilon: 1e-3 },
+            title: None,
+        }
+    }
+
+    fn texts(fig: &Figure, class: &str) -> Vec<String> {
+        fig.items
+            .iter()
+            .filter(|i| i.class == class)
+            .filter_map(|i| match &i.shape {
+                Shape2::Text { text, .. } => Some(text.clone()),
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn a_slice_in_a_surface_keeps_a_colour_scale_and_says_why_it_is_plain() {
+        let ground = spheretrace_core::plane(glam::Vec3::Y, 0.0);
+        let fig = diagram(&ground, &slice_options("y=0")).unwrap();
+        assert_eq!(texts(&fig, "note"), ["D = 0 all over: the plane lies in a surface"]);
+        // The bar's ticks are a readable scale, not ±0.000.
+        let ticks = texts(&fig, "colorbar");
+        assert!(ticks.contains(&"D".to_string()), "{ticks:?}");
+        assert!(ticks.iter().all(|t| t.len() <= 5), "{ticks:?}");
+        assert!(ticks.iter().any(|t| t == "0.10"), "{ticks:?}");
+        // An ordinary slice has no note.
+        let fig = diagram(&ground, &slice_options("z=0")).unwrap();
+        assert!(texts(&fig, "note").is_empty());
+    }
+
+    #[test]
+    fn figure_labels_fit_inside_the_figure() {
+        let ground = spheretrace_core::plane(glam::Vec3::Y, 0.0);
+        for plane in ["y=0", "z=0"] {
+            let fig = diagram(&ground, &slice_options(plane)).unwrap();
+            for item in &fig.items {
+                if let Shape2::Text { at, text, size, anchor, .. } = &item.shape {
+                    let w = text.chars().count() as f32 * size * 6.0 / 7.0;
+                    let x0 = match anchor {
+                        Anchor::Start => at.x,
+                        Anchor::Middle => at.x - 0.5 * w,
+                        Anchor::End => at.x - w,
+                    };
+                    assert!(at.y - size >= 0.5 * size && at.y <= fig.height as f32, "{text:?} at {at}: clipped");
+                    assert!(x0 >= 0.0 && x0 + w <= fig.width as f32, "{text:?} at {at}: clipped");
+                }
+            }
+        }
     }
 }
