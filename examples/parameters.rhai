@@ -1,8 +1,8 @@
 // Parameters from the command line: a ring of `count` beads of radius
 // `radius`, optionally hollow.
 //
-//     spheretrace render examples/parameters.rhai --set count=12 --set radius=0.2
-//     spheretrace render examples/parameters.rhai --set hollow=true --set tint=0.2,0.6,0.9
+//     spheretrace render examples/parameters.rhai -o ring.png --set count=12 --set radius=0.2
+//     spheretrace render examples/parameters.rhai -o hollow.png --set hollow=true --set tint=0.2,0.6,0.9
 
 let count = param("count", 7);
 let radius = param("radius", 0.3);

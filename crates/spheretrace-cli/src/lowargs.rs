@@ -40,7 +40,8 @@ pub enum Command {
         after_long_help = "Output formats (chosen by the file extension):\n  \
             .png  beauty: 8-bit sRGB; AOV: a visualisation (depth: grey, near = white, far = \
             dark, miss = black; normal: 0.5+0.5n; steps: viridis heat map scaled to the \
-            largest step count; position: scaled to the bounding box of the hits; material: \
+            largest step count, with a colour bar of the step counts in a strip below the image, \
+            so the PNG is taller than --height (narrow images get no bar); position: scaled to the bounding box of the hits; material: \
             sRGB albedo)\n  \
             .npy  float32 '<f4', C order: H x W (depth, steps) or H x W x 3 (beauty in linear \
             RGB, normal, position, material)\n  \

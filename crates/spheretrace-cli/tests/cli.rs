@@ -532,3 +532,40 @@ fn import_padding_takes_negative_numbers_to_reject_them_by_range() {
     assert!(err.contains("invalid --padding -0.1: must be in 0..=10"), "{err}");
     assert_eq!(out.status.code(), Some(2));
 }
+
+#[test]
+fn render_help_documents_the_steps_colour_bar() {
+    let dir = tempfile::tempdir().unwrap();
+    let out = spheretrace(&["render", "--help"], dir.path());
+    assert_success(&out);
+    let help = String::from_utf8_lossy(&out.stdout);
+    assert!(help.contains("with a colour bar of the step counts in a strip below the image"), "{help}");
+}
+
+/// Every command that `examples/README.md` shows runs as written (small,
+/// and with its output file moved to a temporary directory).
+#[test]
+fn the_commands_in_the_examples_readme_run() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let readme = fs::read_to_string(root.join("examples/README.md")).unwrap();
+    let out_dir = tempfile::tempdir().unwrap();
+    let mut n = 0;
+    for line in readme.lines().filter_map(|l| l.strip_prefix("    spheretrace ")) {
+        let words: Vec<&str> = line.split_whitespace().collect();
+        let Some(o) = words.iter().position(|w| *w == "-o") else {
+            panic!("`spheretrace {line}` has no -o FILE");
+        };
+        let mut args: Vec<String> = words.iter().map(|w| w.to_string()).collect();
+        args[o + 1] = out_dir.path().join(words[o + 1]).to_string_lossy().into_owned();
+        match words[0] {
+            "render" => args.extend(["--width", "24", "--height", "16", "-q"].map(String::from)),
+            "diagram" | "slice" => args.extend(["--size", "96x64"].map(String::from)),
+            _ => {}
+        }
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let out = spheretrace(&args, &root);
+        assert!(out.status.success(), "`spheretrace {line}`: {}", stderr(&out));
+        n += 1;
+    }
+    assert!(n >= 17, "{n} commands");
+}

@@ -47,9 +47,10 @@ fn examples_readme() -> String {
          `UPDATE_DOCS=1 cargo test -p spheretrace-scene --test docs`. Do not edit by hand. -->\n\n\
          # Examples\n\n\
          Scene scripts for `spheretrace render`, one per feature group; the language is described in\n\
-         [docs/scenes.md](../docs/scenes.md). Each picture is the example's golden image (192×128, one\n\
-         sample per pixel), checked by `cargo test -p spheretrace-scene --test golden` and regenerated\n\
-         with `UPDATE_GOLDEN=1`.\n",
+         [docs/scenes.md](../docs/scenes.md). Each picture is the example rendered at 480×320 with\n\
+         `--spp 3` (`UPDATE_GALLERY=1 cargo test -p spheretrace-scene --test golden gallery` renders\n\
+         them all); `cargo test -p spheretrace-scene --test golden` compares smaller renders with the\n\
+         references in `crates/spheretrace-scene/tests/golden/`.\n",
     );
     for name in names {
         let src = std::fs::read_to_string(dir.join(format!("{name}.rhai"))).unwrap();
@@ -96,4 +97,37 @@ fn the_rhai_snippets_in_the_reference_load() {
         n += 1;
     }
     assert!(n >= 2, "found {n} snippets");
+}
+
+/// The README opens with a picture, shows gallery pictures at least 480
+/// pixels wide, and states the exit codes.
+#[test]
+fn the_readme_opens_with_a_picture_and_documents_exit_codes() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../..");
+    let readme = std::fs::read_to_string(root.join("README.md")).unwrap();
+    let first = readme.lines().find(|l| !l.trim().is_empty() && !l.starts_with('#')).unwrap();
+    assert!(first.starts_with("!["), "the first thing after the title is a picture: {first}");
+    let mut n = 0;
+    for part in readme.split("](examples/gallery/").skip(1) {
+        let name = part.split(')').next().unwrap();
+        let file = std::fs::File::open(root.join("examples/gallery").join(name)).unwrap();
+        let info = png::Decoder::new(std::io::BufReader::new(file)).read_info().unwrap();
+        assert!(info.info().width >= 480, "{name} is {} pixels wide", info.info().width);
+        n += 1;
+    }
+    assert!(n >= 8, "{n} gallery pictures");
+    assert!(readme.contains("**2** for a") && readme.contains("**1** when the run itself fails"));
+}
+
+/// The language reference says up front that integers divide to an
+/// integer, and gives the units of the angles that are not degrees.
+#[test]
+fn the_reference_warns_about_integer_division_and_names_units() {
+    let doc = reference_markdown();
+    let values = doc.split("## Values").nth(1).unwrap().split("\n## ").next().unwrap();
+    assert!(values.contains("**integers divide to an integer**") && values.contains("`1/2` is `0`"), "{values}");
+    assert!(doc.contains("| `k` | float | twist in radians per unit of y (not degrees) |"));
+    assert!(doc.contains("| `k` | float | bend in radians per unit of x (not degrees) |"));
+    assert!(doc.contains("| `h` | float | hue in turns, not degrees"));
+    assert!(doc.contains("| `radius` | float | radius r >= 0 (0 is an empty shape, and loading warns) |"));
 }
