@@ -150,11 +150,32 @@ fn script_file_options_come_from_the_command_line() {
     std::fs::create_dir(dir.path().join("sub")).unwrap();
     let outside = write(&dir.path().join("sub"), "o.rhai", "grid(\"../ball.npy\")");
     let r = spheretrace(&["check", s(&outside)]);
-    assert!(!r.status.success());
-    assert!(String::from_utf8_lossy(&r.stderr).contains("leaves the scene's folder"));
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("leaves the scene's folder"), "{err}");
+    // The help names the flag, not the Rust option.
+    assert!(err.contains("--allow-outside-paths") && !err.contains("LoadOptions"), "{err}");
     let r = spheretrace(&["check", s(&outside), "--allow-outside-paths"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let r = spheretrace(&["check", s(&outside), "--allow-outside-paths", "--max-grid-samples", "100"]);
-    assert!(!r.status.success());
-    assert!(String::from_utf8_lossy(&r.stderr).contains("more than the limit of 100"));
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("more than the limit of 100 (raise the limit with --max-grid-samples)"), "{err}");
+}
+
+#[test]
+fn bake_and_import_take_one_sample_limit_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let ball = write(dir.path(), "ball.rhai", "sphere(1)");
+    let out = dir.path().join("ball.npy");
+    let r = spheretrace(&["bake", s(&ball), "-o", s(&out), "--resolution", "64", "--max-grid-samples", "1000"]);
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("(raise the limit with --max-grid-samples)"), "{err}");
+    let r = spheretrace(&["bake", s(&ball), "-o", s(&out), "--resolution", "8", "--max-samples", "1000"]);
+    assert!(String::from_utf8_lossy(&r.stderr).contains("unexpected argument '--max-samples'"));
+    let mesh = write(dir.path(), "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+    let r = spheretrace(&["import", s(&mesh), "-o", s(&out), "--resolution", "64", "--max-grid-samples", "1000"]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--max-grid-samples"));
 }

@@ -230,3 +230,25 @@ fn march_and_engine_flags_keep_the_image() {
     let r = spheretrace(&["render", "-o", s(&dir.path().join("x.png")), "--march", "fast"]);
     assert!(!r.status.success());
 }
+
+#[test]
+fn check_and_render_warn_about_integer_division_and_zero_sizes() {
+    let dir = tempfile::tempdir().unwrap();
+    let half =
+        write(dir.path(), "half.rhai", "camera(#{ eye: [0, 0, 5] });\nsphere(1/2) | box(1, 0, 1).translate(0, -1, 0)");
+    let out = dir.path().join("half.png");
+    for args in
+        [vec!["check", s(&half)], vec!["render", s(&half), "-o", s(&out), "--width", "16", "--height", "16", "-q"]]
+    {
+        let r = spheretrace(&args);
+        assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+        let err = String::from_utf8_lossy(&r.stderr);
+        assert!(
+            err.contains(
+                "half.rhai:2: warning: sphere(radius): `radius` is 0, the result of the integer division 1 / 2"
+            ),
+            "{args:?}: {err}"
+        );
+        assert!(err.contains("half.rhai:2: warning: box(hx, hy, hz): `hy` is 0, so the shape has no volume"), "{err}");
+    }
+}
