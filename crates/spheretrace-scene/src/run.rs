@@ -68,7 +68,7 @@ pub(crate) fn load(source: &str, name: &str, opts: &LoadOptions) -> Result<Loade
 
 /// The sandboxed engine. `paused` is time spent reading files, which the
 /// time limit does not count.
-fn engine(limits: &Limits, out: crate::PrintFn, name: &str, paused: Rc<Cell<Duration>>) -> Engine {
+fn engine(limits: &Limits, out: crate::PrintFn, name: &str, paused: Rc<Cell<Duration>>, divides: bool) -> Engine {
     let mut engine = Engine::new();
     engine.set_max_operations(limits.max_operations);
     engine.set_max_call_levels(limits.max_call_depth);
@@ -82,9 +82,10 @@ fn engine(limits: &Limits, out: crate::PrintFn, name: &str, paused: Rc<Cell<Dura
     engine.disable_symbol("eval");
     engine.set_strict_variables(true);
     engine.set_fail_on_invalid_map_property(true);
-    // Operators on integers go through registered overloads, so that the
-    // integer division can tag truncated results (`registry::int_division`).
-    engine.set_fast_operators(false);
+    // Where the script divides, operators go through registered overloads,
+    // so that the integer division can tag truncated results
+    // (`registry::int_division`); elsewhere Rhai's faster built-ins stay.
+    engine.set_fast_operators(!divides);
 
     let (o1, o2) = (out.clone(), out);
     let (n1, n2) = (name.to_string(), name.to_string());
@@ -124,6 +125,15 @@ fn engine(limits: &Limits, out: crate::PrintFn, name: &str, paused: Rc<Cell<Dura
         }
     });
     engine
+}
+
+/// Whether `source` may divide: a `/` outside `//` comments and the
+/// delimiters of `/* */` ones (one in a string counts too, harmlessly).
+fn may_divide(source: &str) -> bool {
+    source.lines().any(|line| {
+        let code = line.split("//").next().unwrap_or("");
+        code.replace("/*", "").replace("*/", "").contains('/')
+    })
 }
 
 /// Errors when `v` holds more array elements, map entries or string bytes
@@ -177,7 +187,7 @@ fn run(source: &str, name: &str, opts: &LoadOptions) -> Result<Loaded, SceneErro
     let mut st = State::new(opts.limits.clone(), opts.params.clone());
     st.assets = Assets::new(opts, name, out.clone(), paused.clone());
     let state = Rc::new(RefCell::new(st));
-    let mut engine = engine(&opts.limits, out, name, paused);
+    let mut engine = engine(&opts.limits, out, name, paused, may_divide(source));
     reg.register(&mut engine, state.clone());
 
     let mut ctx = ErrorContext { file: name, source, limits: &opts.limits, registry: reg, script_fns: Vec::new() };

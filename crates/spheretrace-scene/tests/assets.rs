@@ -183,7 +183,7 @@ fn paths_outside_the_scene_folder_are_rejected_with_their_location() {
         assert_eq!(e.kind(), ErrorKind::Asset, "{e}");
         assert_eq!((e.line(), e.column()), (Some(line), Some(col)), "{e}");
         assert!(e.message().contains(text), "{e}");
-        assert!(e.notes().iter().any(|n| n.contains("allow_outside_paths")), "{e}");
+        assert!(e.notes().iter().any(|n| n.contains("--allow-outside-paths")), "{e}");
     }
     // A symbolic link inside the folder that leads out is caught too.
     #[cfg(unix)]

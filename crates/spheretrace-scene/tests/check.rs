@@ -171,3 +171,10 @@ fn zero_size_primitives_warn() {
     }
     assert!(load_warnings("round_box(1, 1, 1, 0) | capped_cone(1, 0.5, 0)").is_empty());
 }
+
+#[test]
+fn a_division_after_a_comment_is_still_seen() {
+    let w = load_warnings("// a ball\n/* of radius 1/2 */\nlet r = 1 / 2; // half\nsphere(r)");
+    assert_eq!(w.len(), 1, "{w:?}");
+    assert!(w[0].contains("integer division 1 / 2 at line 3"), "{w:?}");
+}
