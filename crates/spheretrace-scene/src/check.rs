@@ -213,6 +213,13 @@ fn node_warnings(s: &Shape, path: &str, add: &mut impl FnMut(&str, String)) {
                 }
             }
         }
+        Node::Primitive(_) => {
+            let b = s.bounds();
+            if b.is_finite() && (b.max - b.min).min_element() <= 0.0 {
+                let what = node_name(s.node());
+                add(path, format!("{what} with a size of 0 has no volume: it draws nothing and cuts nothing"));
+            }
+        }
         Node::Grid(g) => grid_warnings(g, path, add),
         Node::Chamfer { .. } => {
             add(path, "chamfer multiplies the Lipschitz bound by √2: steps are about 30% shorter".to_string());

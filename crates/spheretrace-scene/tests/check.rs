@@ -178,3 +178,13 @@ fn a_division_after_a_comment_is_still_seen() {
     assert_eq!(w.len(), 1, "{w:?}");
     assert!(w[0].contains("integer division 1 / 2 at line 3"), "{w:?}");
 }
+
+#[test]
+fn check_reports_primitives_without_volume() {
+    let r = warns(
+        "camera(#{ eye: [0, 0, 6] }); sphere(1/2) | box(1, 0, 1).translate(0, -2, 0)",
+        "sphere with a size of 0 has no volume",
+    );
+    assert!(r.warnings.iter().any(|w| w.message.starts_with("box with a size of 0")), "{r}");
+    assert_eq!(r.warnings.len(), 2, "{r}");
+}
