@@ -205,7 +205,8 @@ pub struct Loaded {
     pub camera_set: bool,
     /// Whether the script added lights (otherwise [`default_lights`]).
     pub lights_set: bool,
-    /// Warnings raised while loading (what cleaning a mesh dropped), as
+    /// Warnings raised while loading (what cleaning a mesh dropped, a size
+    /// of 0, an integer division that dropped a remainder reaching a shape), as
     /// `file:line: warning: ...`. Each was also printed through
     /// [`LoadOptions::print`] when raised, so callers of [`load_file`],
     /// which returns only the scene, still show them.
