@@ -40,7 +40,8 @@ pub enum Command {
         after_long_help = "Output formats (chosen by the file extension):\n  \
             .png  beauty: 8-bit sRGB; AOV: a visualisation (depth: grey, near = white, far = \
             dark, miss = black; normal: 0.5+0.5n; steps: viridis heat map scaled to the \
-            largest step count; position: scaled to the bounding box of the hits; material: \
+            largest step count, with a colour bar of the step counts in a strip below the image, \
+            so the PNG is taller than --height (narrow images get no bar); position: scaled to the bounding box of the hits; material: \
             sRGB albedo)\n  \
             .npy  float32 '<f4', C order: H x W (depth, steps) or H x W x 3 (beauty in linear \
             RGB, normal, position, material)\n  \
@@ -171,7 +172,7 @@ pub struct ParamArgs {
     #[arg(long)]
     pub allow_outside_paths: bool,
 
-    /// The most samples a grid loaded or baked by a script may have [default: 2·512³ = 268435456].
+    /// The most samples a grid may have: one that grid() loads or mesh() bakes, and the grid that bake writes [default: 2·512³ = 268435456, 1 GiB of float32].
     #[arg(long, value_name = "N")]
     pub max_grid_samples: Option<usize>,
 }
@@ -261,9 +262,13 @@ pub struct ImportArgs {
     #[command(flatten)]
     pub grid: GridArgs,
 
-    /// Padding around the mesh's bounding box, as a fraction of its largest extent.
-    #[arg(long, value_name = "F", default_value_t = 0.1)]
+    /// Padding around the mesh's bounding box, as a fraction of its largest extent (0..=10).
+    #[arg(long, value_name = "F", default_value_t = 0.1, allow_negative_numbers = true)]
     pub padding: f32,
+
+    /// The most samples the grid may have [default: 2·512³ = 268435456, 1 GiB of float32].
+    #[arg(long, value_name = "N")]
+    pub max_grid_samples: Option<usize>,
 }
 
 /// Grid size options of `bake` and `import`.
@@ -272,10 +277,6 @@ pub struct GridArgs {
     /// Samples along the longest axis (2..=4096); the other axes get the same spacing.
     #[arg(long, value_name = "N")]
     pub resolution: usize,
-
-    /// The most samples a grid may have [default: 2·512³ = 268435456, 1 GiB of float32].
-    #[arg(long, value_name = "N")]
-    pub max_samples: Option<usize>,
 
     /// Print no progress bar and no summary.
     #[arg(short, long)]

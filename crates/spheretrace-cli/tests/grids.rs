@@ -50,8 +50,9 @@ fn bake_honours_explicit_bounds_and_rejects_bad_ones() {
     let out = dir.path().join("p.npy");
     // Unbounded without --bounds: a clear error, nothing written.
     let r = spheretrace(&["bake", s(&scene), "-o", s(&out), "--resolution", "16"]);
-    assert!(!r.status.success());
-    assert!(String::from_utf8_lossy(&r.stderr).contains("unbounded"));
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("unbounded") && err.contains("--bounds XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX"), "{err}");
     assert!(!out.exists());
     let r = spheretrace(&["bake", s(&scene), "-o", s(&out), "--resolution", "16", "--bounds", "-2,-2,-2,2,2,2", "-q"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
@@ -62,7 +63,7 @@ fn bake_honours_explicit_bounds_and_rejects_bad_ones() {
         let err = String::from_utf8_lossy(&r.stderr);
         assert!(!r.status.success() && err.contains("--bounds") && err.lines().count() == 1, "{bad}: {err}");
     }
-    for (flag, value) in [("--resolution", "1"), ("--resolution", "5000"), ("--max-samples", "1")] {
+    for (flag, value) in [("--resolution", "1"), ("--resolution", "5000"), ("--max-grid-samples", "1")] {
         let mut args = vec!["bake", s(&scene), "-o", s(&out), "--bounds", "-2,-2,-2,2,2,2"];
         if flag != "--resolution" {
             args.extend(["--resolution", "16"]);
@@ -81,7 +82,7 @@ fn bake_honours_explicit_bounds_and_rejects_bad_ones() {
         "64",
         "--bounds",
         "-2,-2,-2,2,2,2",
-        "--max-samples",
+        "--max-grid-samples",
         "1000",
     ]);
     assert!(!r.status.success());
@@ -149,11 +150,32 @@ fn script_file_options_come_from_the_command_line() {
     std::fs::create_dir(dir.path().join("sub")).unwrap();
     let outside = write(&dir.path().join("sub"), "o.rhai", "grid(\"../ball.npy\")");
     let r = spheretrace(&["check", s(&outside)]);
-    assert!(!r.status.success());
-    assert!(String::from_utf8_lossy(&r.stderr).contains("leaves the scene's folder"));
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("leaves the scene's folder"), "{err}");
+    // The help names the flag, not the Rust option.
+    assert!(err.contains("--allow-outside-paths") && !err.contains("LoadOptions"), "{err}");
     let r = spheretrace(&["check", s(&outside), "--allow-outside-paths"]);
     assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
     let r = spheretrace(&["check", s(&outside), "--allow-outside-paths", "--max-grid-samples", "100"]);
-    assert!(!r.status.success());
-    assert!(String::from_utf8_lossy(&r.stderr).contains("more than the limit of 100"));
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("more than the limit of 100 (raise the limit with --max-grid-samples)"), "{err}");
+}
+
+#[test]
+fn bake_and_import_take_one_sample_limit_flag() {
+    let dir = tempfile::tempdir().unwrap();
+    let ball = write(dir.path(), "ball.rhai", "sphere(1)");
+    let out = dir.path().join("ball.npy");
+    let r = spheretrace(&["bake", s(&ball), "-o", s(&out), "--resolution", "64", "--max-grid-samples", "1000"]);
+    assert_eq!(r.status.code(), Some(2));
+    let err = String::from_utf8_lossy(&r.stderr);
+    assert!(err.contains("(raise the limit with --max-grid-samples)"), "{err}");
+    let r = spheretrace(&["bake", s(&ball), "-o", s(&out), "--resolution", "8", "--max-samples", "1000"]);
+    assert!(String::from_utf8_lossy(&r.stderr).contains("unexpected argument '--max-samples'"));
+    let mesh = write(dir.path(), "t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 0 0 1\nf 1 3 2\nf 1 2 4\nf 1 4 3\nf 2 3 4\n");
+    let r = spheretrace(&["import", s(&mesh), "-o", s(&out), "--resolution", "64", "--max-grid-samples", "1000"]);
+    assert_eq!(r.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&r.stderr).contains("--max-grid-samples"));
 }

@@ -135,7 +135,8 @@ pub fn markdown() -> String {
          distance by up to the factor L; D/L is a lower bound of it (what\n\
          `spheretrace eval --normalized` writes).\n\n\
          Conventions: `p` is the query point, `q` the point handed to the child,\n\
-         `D` the child's distance. Angles are in degrees in user-facing APIs.\n",
+         `D` the child's distance. Angles are in degrees, except the rates of\n\
+         `twist` and `bend`, in radians per unit of length.\n",
     );
     let kinds = [Kind::Primitive, Kind::Combinator, Kind::Transform, Kind::Domain, Kind::Material];
     for kind in kinds {

@@ -392,8 +392,7 @@ fn cache_key(path: &Path, resolution: usize) -> Option<[u8; 32]> {
     Some(crate::mesh_cache::key(&bytes, ext, resolution, DEFAULT_PADDING))
 }
 
-const OUTSIDE_HELP: &str =
-    "help: copy the file next to the scene, or allow outside paths (LoadOptions::allow_outside_paths)";
+const OUTSIDE_HELP: &str = "help: copy the file next to the scene, or allow outside paths with --allow-outside-paths";
 
 /// Whether `name` is absolute or climbs above its starting folder, judged
 /// from its text alone.
