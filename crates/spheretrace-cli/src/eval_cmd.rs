@@ -3,7 +3,7 @@
 use std::io::Write as _;
 use std::path::Path;
 
-use anyhow::{bail, Context, Result};
+use anyhow::{bail, Result};
 use spheretrace_field::npy;
 use spheretrace_render::output::{self, EncodeError};
 use spheretrace_render::NormalMethod;

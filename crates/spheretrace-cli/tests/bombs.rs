@@ -12,7 +12,7 @@ fn memory_and_swap() -> Option<u64> {
     Some((kib("MemTotal:")? + kib("SwapTotal:")?) * 1024)
 }
 
-/// `bake --max-samples 99999999999` at the largest resolution asked for
+/// `bake --max-grid-samples 99999999999` at the largest resolution asked for
 /// 256 GiB and aborted with an allocation failure; now it is an error with
 /// the bytes needed, and no output file.
 #[test]
@@ -25,12 +25,13 @@ fn a_bake_beyond_memory_by_flag_is_an_error_with_the_bytes_needed() {
     let dir = tempfile::tempdir().unwrap();
     std::fs::write(dir.path().join("s.rhai"), "sphere(1)").unwrap();
     let out = Command::new(env!("CARGO_BIN_EXE_spheretrace"))
-        .args(["bake", "s.rhai", "--resolution", "4096", "--max-samples", "99999999999", "-o", "out.npy"])
+        .args(["bake", "s.rhai", "--resolution", "4096", "--max-grid-samples", "99999999999", "-o", "out.npy"])
         .current_dir(dir.path())
         .output()
         .unwrap();
     let err = String::from_utf8_lossy(&out.stderr);
-    assert_eq!(out.status.code(), Some(1), "{err}");
+    // A size beyond memory is a user error (exit 2), as every limit is.
+    assert_eq!(out.status.code(), Some(2), "{err}");
     assert!(err.contains("not enough memory") && err.contains(&needed.to_string()), "{err}");
     assert!(!dir.path().join("out.npy").exists());
 }
