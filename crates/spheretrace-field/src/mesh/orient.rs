@@ -55,7 +55,10 @@ pub(super) fn orient(triangles: &mut [[Vec3; 3]], indices: &[[usize; 3]]) -> Win
     Winding::Reversed
 }
 
-/// Shared edges that both of their triangles run along the same way.
+/// Shared edges that their triangles do not run along in opposite
+/// directions equally often: both ways once for a manifold edge, as many
+/// times each way where more than two triangles meet. An open edge (one
+/// triangle) is not counted.
 fn inconsistent_edges(indices: &[[usize; 3]]) -> usize {
     // Per undirected edge: uses from its smaller vertex to its larger one,
     // and the other way.
@@ -71,7 +74,7 @@ fn inconsistent_edges(indices: &[[usize; 3]]) -> usize {
             }
         }
     }
-    uses.values().filter(|&&(fwd, back)| fwd > 1 || back > 1).count()
+    uses.values().filter(|&&(fwd, back)| fwd + back >= 2 && fwd != back).count()
 }
 
 /// `Σ v0·(v1 × v2) / 6` about the centre of the triangles' box, in f64.
@@ -119,6 +122,20 @@ mod tests {
         let mut mixed = f.clone();
         mixed[3] = [1, 3, 2];
         assert_eq!(run(&v, &mixed).1, Winding::Mixed { edges: 3 });
+    }
+
+    /// Two tetrahedra sharing an edge: four triangles meet there, two each
+    /// way, which is consistent.
+    #[test]
+    fn edges_where_more_than_two_triangles_meet() {
+        let (mut v, mut f) = tetra();
+        // The tetrahedron turned 180° about z: vertices 1 and 2 move to 4
+        // and 5, and the edge 0-3 is shared.
+        v.extend([Vec3::new(-1.0, 0.0, 0.0), Vec3::new(0.0, -1.0, 0.0)]);
+        f.extend([[0, 5, 4], [0, 4, 3], [0, 3, 5], [4, 5, 3]]);
+        assert_eq!(inconsistent_edges(&f), 0);
+        let (t, o) = run(&v, &f);
+        assert_eq!(o, Winding::Outward, "{t:?}");
     }
 
     #[test]
