@@ -185,3 +185,26 @@ fn repetitions_take_far_and_infinite_points() {
     assert!(limited.distance(Vec3::new(1e12, 0.0, 0.0)) > 1e11);
     assert!(limited.distance(Vec3::new(-3e38, 0.0, 0.0)) > 1e37);
 }
+
+/// Issue 20 item 4: nested repetitions multiply the copies one evaluation
+/// visits; `eval_cost` says how many, and `cost_chain` which nodes.
+#[test]
+fn eval_cost_multiplies_through_nested_repetitions() {
+    let s = sphere(0.2);
+    assert_eq!(s.eval_cost(), 1.0);
+    let ring = s.translate(1.0, 0.0, 0.0).polar(4096);
+    assert_eq!(ring.eval_cost(), 4096.0);
+    let rings = ring.rotate_x(90.0).polar(4096);
+    assert_eq!(rings.eval_cost(), 4096.0 * 4096.0);
+    assert_eq!(rings.cost_chain().len(), 2);
+    // A bounded child: up to 8 copies per repeated axis; an unbounded one
+    // (an inner repeat): 2 per axis; a limited count: 2·n + 1 when fewer.
+    let grid = s.repeat(Vec3::ONE);
+    assert_eq!(grid.eval_cost(), 512.0);
+    assert_eq!(grid.repeat(Vec3::new(1.0, 1.0, 0.0)).eval_cost(), 512.0 * 4.0);
+    assert_eq!(s.repeat_limited(Vec3::ONE, Vec3::new(1.0, 0.0, 3.0)).eval_cost(), 3.0 * 7.0);
+    // Unions add, and fifty nested repeats overflow to infinity, not NaN.
+    assert_eq!(union([grid.clone(), s.clone()]).eval_cost(), 513.0);
+    let deep = (0..400).fold(s.clone(), |a, _| a.repeat(Vec3::ONE));
+    assert_eq!(deep.eval_cost(), f64::INFINITY);
+}

@@ -190,10 +190,10 @@ impl Assets {
         self.limits.max_samples.saturating_sub(self.samples)
     }
 
-    /// The limits for the next grid: the per-grid limit, or what is left
-    /// of the budget when that is less.
+    /// The limits for the next grid: what is left of the budget (all of
+    /// the per-grid limit for the first).
     fn next_limits(&self) -> spheretrace_field::Limits {
-        spheretrace_field::Limits { max_samples: self.samples_left().min(self.limits.max_samples) }
+        spheretrace_field::Limits { max_samples: self.samples_left() }
     }
 
     /// Counts a new grid against the budget.
@@ -250,8 +250,10 @@ impl Assets {
             (Some(g), Some(b)) => {
                 let n = g.samples().len() as u128;
                 if n > self.samples_left() as u128 {
-                    let e = HostError::new(ErrorKind::Limit, String::new());
-                    return Err(self.budget_error(&call, Some(n), e));
+                    // Never the plain error: the first grid of this file
+                    // holds part of the budget.
+                    let plain = HostError::new(ErrorKind::Limit, format!("{call}: over the budget"));
+                    return Err(self.budget_error(&call, Some(n), plain));
                 }
                 spheretrace_field::grid_file::grid_from_samples(g.dims(), b, g.samples().to_vec())
                     .map_err(|e| field_error("grid", name, FieldError::BadGrid(e)))?
