@@ -1,10 +1,10 @@
 //! Every script function called with odd arguments (issue 20, "Tests"):
 //! wrong types, zero, negative, huge, tiny and non-finite numbers, empty
 //! and nested containers, odd strings and odd shapes, in every position,
-//! with a fixed seed. Each call must end in well under a second with a
-//! value or an ordinary error: never a panic (which the loader reports as
-//! an "internal error"), a hang or a non-finite bound where a shape was
-//! built.
+//! with a fixed seed. Each call must end within 2 s with a value or an
+//! ordinary error: never a panic (which the loader reports as an "internal
+//! error"), a hang, a control character in the message, NaN bounds or a
+//! non-finite Lipschitz bound where a shape was built.
 
 use std::time::Instant;
 
