@@ -1,0 +1,408 @@
+//! From surface cells to triangles: one vertex per surface patch of a cell,
+//! one quad per sign-changing edge, each quad split into two triangles.
+//!
+//! # Patches
+//!
+//! A cell's sign-changing edges are grouped into patches the way marching
+//! cubes would draw them: on each face, the crossings are joined in pairs
+//! by contour segments (two crossings: one segment; four, an ambiguous
+//! face: the asymptotic decider picks the pairing from the face's four
+//! values alone, so both cells that share the face agree), and a patch is a
+//! loop of segments. Each patch gets its own vertex, so two sheets passing
+//! through one cell are not pinched into one vertex.
+//!
+//! # Quads and winding
+//!
+//! Each edge whose ends differ in sign is shared by four cells, and the
+//! quad joins their vertices for that edge, ordered counter-clockwise seen
+//! from the outside end of the edge. Every vertex lies strictly inside its
+//! cell, so seen along the edge the four vertices lie in four different
+//! quadrants around it: the quad is a simple quadrilateral wound the right
+//! way, and at least one of its diagonals splits it into two triangles that
+//! both face outwards with non-zero area.
+
+use glam::{DVec3, Vec3};
+use rayon::prelude::*;
+use spheretrace_core::{Evaluator, Program, Shape};
+
+use crate::qef;
+use crate::sparse::{cells_around, corner_offset, edge_between, edge_corners, inside, key, Cell, Lattice};
+use crate::Mode;
+
+/// Vertices keep this fraction of a cell away from its faces (see the
+/// module docs: strictly inside is what rules out flipped and degenerate
+/// triangles).
+pub const MARGIN: f32 = 0.01;
+
+/// No patch on this edge.
+const NONE: u8 = u8::MAX;
+
+/// A cell's patches: the patch of each edge and how many there are.
+#[derive(Clone, Copy, Debug)]
+pub struct Patches {
+    pub of_edge: [u8; 12],
+    pub count: u8,
+}
+
+/// Groups the sign-changing edges of a cell with corner values `d` into
+/// patches (see the module docs).
+pub fn patches(d: &[f32; 8]) -> Patches {
+    let mut parent: [usize; 12] = std::array::from_fn(|e| e);
+    fn find(parent: &mut [usize; 12], mut e: usize) -> usize {
+        while parent[e] != e {
+            parent[e] = parent[parent[e]];
+            e = parent[e];
+        }
+        e
+    }
+    let mut join = |a: usize, b: usize| {
+        let (ra, rb) = (find(&mut parent, a), find(&mut parent, b));
+        parent[ra.max(rb)] = ra.min(rb);
+    };
+    for axis in 0..3 {
+        let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+        for side in 0..2 {
+            // The face's corners in a fixed cyclic order, the same for the
+            // cell on either side of it.
+            let q0 = side << axis;
+            let q = [q0, q0 | 1 << u, q0 | 1 << u | 1 << v, q0 | 1 << v];
+            let edges = [0, 1, 2, 3].map(|i| edge_between(q[i], q[(i + 1) % 4]));
+            let crossing = [0, 1, 2, 3].map(|i| inside(d[q[i]]) != inside(d[q[(i + 1) % 4]]));
+            match crossing.iter().filter(|&&c| c).count() {
+                2 => {
+                    let mut it = (0..4).filter(|&i| crossing[i]);
+                    if let (Some(a), Some(b)) = (it.next(), it.next()) {
+                        join(edges[a], edges[b]);
+                    }
+                }
+                4 => {
+                    let f = q.map(|c| d[c] as f64);
+                    // The value at the saddle of the bilinear interpolant.
+                    let saddle = (f[0] * f[2] - f[1] * f[3]) / (f[0] + f[2] - f[1] - f[3]);
+                    let saddle_inside = !(saddle >= 0.0);
+                    if saddle_inside == inside(d[q[0]]) {
+                        // q0 and q2 are joined across the face: the segments
+                        // cut off q1 (edges 0, 1) and q3 (edges 2, 3).
+                        join(edges[0], edges[1]);
+                        join(edges[2], edges[3]);
+                    } else {
+                        join(edges[3], edges[0]);
+                        join(edges[1], edges[2]);
+                    }
+                }
+                _ => {}
+            }
+        }
+    }
+    let mut of_edge = [NONE; 12];
+    let mut root_patch = [NONE; 12];
+    let mut count = 0u8;
+    for e in 0..12 {
+        let (a, b) = edge_corners(e);
+        if inside(d[a]) != inside(d[b]) {
+            let r = find(&mut parent, e);
+            if root_patch[r] == NONE {
+                root_patch[r] = count;
+                count += 1;
+            }
+            of_edge[e] = root_patch[r];
+        }
+    }
+    Patches { of_edge, count }
+}
+
+/// The step of the central differences inside primitives, as a fraction of
+/// a cell: small, so that normals stay those of the face they are on up to
+/// very near an edge.
+pub const GRADIENT_STEP: f32 = 1e-3;
+
+/// The root search along an edge stops within this fraction of a cell of
+/// zero.
+const ROOT_TOLERANCE: f32 = 1e-4;
+
+/// A cell's patches and the index of its first vertex.
+#[derive(Clone, Copy, Debug)]
+pub struct CellVertices {
+    pub patches: Patches,
+    pub first: u32,
+}
+
+/// The vertex of every patch of every cell, cell by cell in the order of
+/// `cells`, and each cell's patches and first vertex.
+pub fn vertices(
+    shape: &Shape,
+    program: &Program,
+    lattice: &Lattice,
+    cells: &[Cell],
+    mode: Mode,
+) -> (Vec<Vec3>, Vec<CellVertices>) {
+    let per_cell: Vec<(Patches, Vec<Vec3>)> = cells
+        .par_iter()
+        .map_init(Evaluator::new, |eval, cell| {
+            let patches = patches(&cell.d);
+            let verts =
+                (0..patches.count).map(|p| place(shape, program, eval, lattice, cell, &patches, p, mode)).collect();
+            (patches, verts)
+        })
+        .collect();
+    let mut n = 0u32;
+    let info = per_cell
+        .iter()
+        .map(|(patches, v)| {
+            let first = n;
+            n += v.len() as u32;
+            CellVertices { patches: *patches, first }
+        })
+        .collect();
+    let positions = per_cell.into_iter().flat_map(|(_, v)| v).collect();
+    (positions, info)
+}
+
+/// Iterations of the root search along an edge.
+const ROOT_STEPS: usize = 12;
+
+/// Where the field crosses zero on the edge from `a` (value `da`) to `b`
+/// (value `db`, of the other sign), as a fraction of the edge: regula falsi
+/// with the Illinois fix, since a distance field is often far from linear
+/// along an edge (near a box's edge it bends where another face takes
+/// over), and a linear guess there would put the crossing on the wrong
+/// face.
+fn crossing(program: &Program, eval: &mut Evaluator, a: Vec3, b: Vec3, da: f32, db: f32, tol: f32) -> f64 {
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    let (mut f0, mut f1) = (da as f64, db as f64);
+    let mut side = 0;
+    let mut t = f0 / (f0 - f1);
+    for _ in 0..ROOT_STEPS {
+        t = (t0 - f0 * (t1 - t0) / (f1 - f0)).clamp(t0, t1);
+        if !t.is_finite() {
+            t = 0.5 * (t0 + t1);
+        }
+        let f = eval.eval_point(program, a + (b - a) * t as f32) as f64;
+        if f.abs() <= tol as f64 {
+            break;
+        }
+        if inside(f as f32) == inside(f0 as f32) {
+            (t0, f0) = (t, f);
+            if side == -1 {
+                f1 *= 0.5;
+            }
+            side = -1;
+        } else {
+            (t1, f1) = (t, f);
+            if side == 1 {
+                f0 *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    t
+}
+
+/// Newton steps that pull a smooth-mode vertex onto the surface.
+const PROJECTION_STEPS: usize = 6;
+
+/// Where patch `p` of `cell` gets its vertex.
+#[allow(clippy::too_many_arguments)]
+fn place(
+    shape: &Shape,
+    program: &Program,
+    eval: &mut Evaluator,
+    lattice: &Lattice,
+    cell: &Cell,
+    patches: &Patches,
+    p: u8,
+    mode: Mode,
+) -> Vec3 {
+    let origin = lattice.point(cell.index);
+    let h = lattice.h;
+    let delta = GRADIENT_STEP * h;
+    // Crossings in cell units, [0, 1]³.
+    let mut crossings: Vec<DVec3> = Vec::with_capacity(12);
+    let corner = |c: usize| {
+        let o = corner_offset(c);
+        lattice.point([cell.index[0] + o[0], cell.index[1] + o[1], cell.index[2] + o[2]])
+    };
+    for e in (0..12).filter(|&e| patches.of_edge[e] == p) {
+        let (a, b) = edge_corners(e);
+        let t = crossing(program, eval, corner(a), corner(b), cell.d[a], cell.d[b], ROOT_TOLERANCE * h);
+        let (oa, ob) = (corner_offset(a), corner_offset(b));
+        let pa = DVec3::new(oa[0] as f64, oa[1] as f64, oa[2] as f64);
+        let pb = DVec3::new(ob[0] as f64, ob[1] as f64, ob[2] as f64);
+        crossings.push(pa + (pb - pa) * t);
+    }
+    let mass = crossings.iter().copied().sum::<DVec3>() / crossings.len().max(1) as f64;
+    let to_world = |x: DVec3| origin + x.as_vec3() * h;
+    let local = match mode {
+        Mode::Sharp => {
+            let planes: Vec<(DVec3, DVec3)> = crossings
+                .iter()
+                .filter_map(|&x| {
+                    let n = shape.gradient(to_world(x), delta).as_dvec3().normalize_or_zero();
+                    (n != DVec3::ZERO).then_some((x, n))
+                })
+                .collect();
+            qef::solve(&planes, mass)
+        }
+        Mode::Smooth => {
+            // The mass point, pulled onto the surface by Newton steps kept
+            // inside the cell (a step that leaves it is cut back to it, and
+            // the next step starts from there).
+            let (lo, hi) = (origin + MARGIN * h, origin + (1.0 - MARGIN) * h);
+            let mut x = to_world(mass);
+            for _ in 0..PROJECTION_STEPS {
+                let (d, g) = shape.distance_and_gradient(x, delta);
+                let g2 = g.length_squared();
+                if !(g2 > 1e-12 && d.is_finite()) || d.abs() <= ROOT_TOLERANCE * h {
+                    break;
+                }
+                x = (x - g * (d / g2)).clamp(lo, hi);
+            }
+            ((x - origin) / h).as_dvec3()
+        }
+    };
+    let m = MARGIN as f64;
+    let local = if local.is_finite() { local } else { mass };
+    to_world(local.clamp(DVec3::splat(m), DVec3::splat(1.0 - m)))
+}
+
+/// The triangles: a quad per sign-changing edge owned by a cell (the edge
+/// at its far corner along the two other axes, so each edge has one
+/// owner), split along the better diagonal.
+pub fn triangles(
+    shape: &Shape,
+    lattice: &Lattice,
+    cells: &[Cell],
+    info: &[CellVertices],
+    positions: &[Vec3],
+    mode: Mode,
+) -> Vec<[u32; 3]> {
+    let index: std::collections::HashMap<u64, u32> =
+        cells.iter().enumerate().map(|(i, c)| (key(c.index), i as u32)).collect();
+    let h = lattice.h;
+    cells
+        .par_iter()
+        .flat_map_iter(|cell| {
+            let mut out = Vec::new();
+            for axis in 0..3 {
+                let e = axis * 4 + 3;
+                if !cell.edge_crosses(e) {
+                    continue;
+                }
+                let around = cells_around(cell.index, e);
+                // The edge's index in each of the four cells: its bits
+                // along u and v flip with the side the cell is on.
+                let edge_in = [e, axis * 4 + 2, axis * 4, axis * 4 + 1];
+                let mut quad = [0u32; 4];
+                let mut complete = true;
+                for (slot, (n, &ne)) in around.iter().zip(&edge_in).enumerate() {
+                    let found = lattice.contains_cell(*n).then(|| index.get(&key(n.map(|x| x as u32)))).flatten();
+                    let Some(&i) = found else {
+                        complete = false;
+                        break;
+                    };
+                    let CellVertices { patches, first } = info[i as usize];
+                    if patches.of_edge[ne] == NONE {
+                        complete = false;
+                        break;
+                    }
+                    quad[slot] = first + patches.of_edge[ne] as u32;
+                }
+                if !complete {
+                    continue;
+                }
+                let (a, _) = edge_corners(e);
+                // Counter-clockwise around +axis as listed; reversed when the
+                // edge runs from outside to inside.
+                let mut dir = DVec3::ZERO;
+                if inside(cell.d[a]) {
+                    dir[axis] = 1.0;
+                } else {
+                    dir[axis] = -1.0;
+                    quad.reverse();
+                }
+                out.extend(split(shape, positions, quad, dir, mode, h));
+            }
+            out
+        })
+        .collect()
+}
+
+/// Splits a quad wound counter-clockwise around `dir` into two triangles.
+fn split(shape: &Shape, positions: &[Vec3], q: [u32; 4], dir: DVec3, mode: Mode, h: f32) -> [[u32; 3]; 2] {
+    let splits = [[[q[0], q[1], q[2]], [q[0], q[2], q[3]]], [[q[0], q[1], q[3]], [q[1], q[2], q[3]]]];
+    let p = |i: u32| positions[i as usize].as_dvec3();
+    let normal = |t: [u32; 3]| (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
+    let facing = |s: &[[u32; 3]; 2]| s.iter().map(|&t| normal(t).dot(dir)).fold(f64::INFINITY, f64::min);
+    let valid: Vec<usize> = (0..2).filter(|&i| facing(&splits[i]) > 0.0).collect();
+    let best = match valid[..] {
+        [only] => only,
+        [_, _] => match mode {
+            // The split whose triangles agree best with the field's normal
+            // at their centres: the diagonal that runs along a crease.
+            Mode::Sharp => {
+                let score = |s: &[[u32; 3]; 2]| {
+                    s.iter()
+                        .map(|&t| {
+                            let c = ((p(t[0]) + p(t[1]) + p(t[2])) / 3.0).as_vec3();
+                            let g = shape.gradient(c, GRADIENT_STEP * h).as_dvec3().normalize_or_zero();
+                            normal(t).normalize_or_zero().dot(g)
+                        })
+                        .fold(f64::INFINITY, f64::min)
+                };
+                if score(&splits[1]) > score(&splits[0]) {
+                    1
+                } else {
+                    0
+                }
+            }
+            Mode::Smooth => {
+                if p(q[1]).distance_squared(p(q[3])) < p(q[0]).distance_squared(p(q[2])) {
+                    1
+                } else {
+                    0
+                }
+            }
+        },
+        _ => {
+            if facing(&splits[1]) > facing(&splits[0]) {
+                1
+            } else {
+                0
+            }
+        }
+    };
+    splits[best]
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn one_inside_corner_is_one_patch() {
+        let mut d = [1.0f32; 8];
+        d[0] = -1.0;
+        let p = patches(&d);
+        assert_eq!(p.count, 1);
+        assert_eq!(p.of_edge.iter().filter(|&&g| g != NONE).count(), 3);
+    }
+
+    #[test]
+    fn two_opposite_corners_are_two_patches() {
+        let mut d = [1.0f32; 8];
+        d[0] = -1.0;
+        d[7] = -1.0;
+        assert_eq!(patches(&d).count, 2);
+    }
+
+    #[test]
+    fn ambiguous_face_follows_the_decider() {
+        // Face z = 0 has corners 0, 1, 3, 2 in cyclic order; 0 and 3 are
+        // inside. Strongly inside corners join them across the face.
+        let mut d = [1.0f32; 8];
+        (d[0], d[3], d[1], d[2]) = (-1.0, -1.0, 0.1, 0.1);
+        assert_eq!(patches(&d).count, 1);
+        (d[0], d[3], d[1], d[2]) = (-0.1, -0.1, 1.0, 1.0);
+        assert_eq!(patches(&d).count, 2);
+    }
+}
