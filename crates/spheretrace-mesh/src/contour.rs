@@ -199,7 +199,7 @@ fn crossing(program: &Program, eval: &mut Evaluator, a: Vec3, b: Vec3, da: f32, 
 }
 
 /// Newton steps that pull a smooth-mode vertex onto the surface.
-const PROJECTION_STEPS: usize = 6;
+const PROJECTION_STEPS: usize = 8;
 
 /// Where patch `p` of `cell` gets its vertex.
 #[allow(clippy::too_many_arguments)]
@@ -232,7 +232,7 @@ fn place(
     }
     let mass = crossings.iter().copied().sum::<DVec3>() / crossings.len().max(1) as f64;
     let to_world = |x: DVec3| origin + x.as_vec3() * h;
-    let local = match mode {
+    let start = match mode {
         Mode::Sharp => {
             let planes: Vec<(DVec3, DVec3)> = crossings
                 .iter()
@@ -241,28 +241,33 @@ fn place(
                     (n != DVec3::ZERO).then_some((x, n))
                 })
                 .collect();
-            qef::solve(&planes, mass)
-        }
-        Mode::Smooth => {
-            // The mass point, pulled onto the surface by Newton steps kept
-            // inside the cell (a step that leaves it is cut back to it, and
-            // the next step starts from there).
-            let (lo, hi) = (origin + MARGIN * h, origin + (1.0 - MARGIN) * h);
-            let mut x = to_world(mass);
-            for _ in 0..PROJECTION_STEPS {
-                let (d, g) = shape.distance_and_gradient(x, delta);
-                let g2 = g.length_squared();
-                if !(g2 > 1e-12 && d.is_finite()) || d.abs() <= ROOT_TOLERANCE * h {
-                    break;
-                }
-                x = (x - g * (d / g2)).clamp(lo, hi);
+            let x = qef::solve(&planes, mass);
+            if x.is_finite() {
+                x
+            } else {
+                mass
             }
-            ((x - origin) / h).as_dvec3()
         }
+        Mode::Smooth => mass,
     };
+    // Pulled onto the surface by Newton steps kept inside the cell (a step
+    // that leaves it is cut back to it, and the next starts from there). A
+    // sharp feature found by the QEF is already on the surface and stays;
+    // a QEF point that clamping or a misleading normal took off it, and
+    // every smooth-mode mass point, moves onto it.
     let m = MARGIN as f64;
-    let local = if local.is_finite() { local } else { mass };
-    to_world(local.clamp(DVec3::splat(m), DVec3::splat(1.0 - m)))
+    let start = start.clamp(DVec3::splat(m), DVec3::splat(1.0 - m));
+    let (lo, hi) = (origin + MARGIN * h, origin + (1.0 - MARGIN) * h);
+    let mut x = to_world(start);
+    for _ in 0..PROJECTION_STEPS {
+        let (d, g) = shape.distance_and_gradient(x, delta);
+        let g2 = g.length_squared();
+        if !(g2 > 1e-12 && d.is_finite()) || d.abs() <= ROOT_TOLERANCE * h {
+            break;
+        }
+        x = (x - g * (d / g2)).clamp(lo, hi);
+    }
+    x
 }
 
 /// The triangles: a quad per sign-changing edge owned by a cell (the edge

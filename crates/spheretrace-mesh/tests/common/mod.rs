@@ -18,19 +18,30 @@ pub fn run(shape: &Shape, bounds: Option<Aabb>, resolution: usize, mode: Mode) -
 /// Asserts that the mesh is closed, edge-manifold, consistently wound
 /// outwards and free of degenerate triangles.
 pub fn assert_sound(name: &str, out: &MeshOutput) -> Topology {
+    assert_sound_but(name, out, 0)
+}
+
+/// [`assert_sound`], allowing up to `nonmanifold` edges with four
+/// triangles.
+pub fn assert_sound_but(name: &str, out: &MeshOutput, nonmanifold: usize) -> Topology {
     let topo = Topology::of(&out.mesh);
     assert!(!out.mesh.triangles.is_empty(), "{name}: no triangles");
-    assert!(topo.is_watertight(), "{name}: {topo}");
+    assert_eq!(topo.boundary_edges, 0, "{name}: {topo}");
+    assert_eq!(topo.misoriented_edges, 0, "{name}: {topo}");
+    assert!(topo.nonmanifold_edges <= nonmanifold, "{name}: {topo}");
     assert_eq!(topo.degenerate_triangles, 0, "{name}: {topo}");
     assert!(topo.volume > 0.0, "{name}: volume {} (inward winding)", topo.volume);
     topo
 }
 
-/// The largest `|D(v)|` over the vertices, in cells, by the reference
-/// evaluator on the field as it was meshed (clipped to the bounds).
+/// The largest `|D(v)| / max(L, 1)` over the vertices, in cells, by the
+/// reference evaluator on the field as it was meshed (clipped to the
+/// bounds): a bound on the distance from each vertex to the surface, also
+/// for fields whose Lipschitz bound L is above 1.
 pub fn max_vertex_error(shape: &Shape, out: &MeshOutput) -> f32 {
     let clipped = out.stats.clipped(shape);
-    out.mesh.positions.iter().map(|&p| clipped.distance(p).abs()).fold(0.0, f32::max) / out.stats.cell_size
+    let l = clipped.lipschitz().max(1.0);
+    out.mesh.positions.iter().map(|&p| clipped.distance(p).abs()).fold(0.0, f32::max) / (l * out.stats.cell_size)
 }
 
 /// The vertex nearest to `p`, and its distance.
