@@ -41,6 +41,7 @@ pub enum HiArgs {
     Import(ImportJob),
     /// `spheretrace diagram` and `spheretrace slice`.
     Diagram(crate::diagram_cmd::DiagramJob),
+    Mesh(crate::mesh_cmd::MeshJob),
 }
 
 /// `spheretrace bake`.
@@ -136,6 +137,7 @@ impl HiArgs {
             Command::Import(args) => Ok(HiArgs::Import(ImportJob::from_args(args)?)),
             Command::Diagram(args) => Ok(HiArgs::Diagram(crate::diagram_cmd::DiagramJob::from_diagram_args(args)?)),
             Command::Slice(args) => Ok(HiArgs::Diagram(crate::diagram_cmd::DiagramJob::from_slice_args(args)?)),
+            Command::Mesh(args) => Ok(HiArgs::Mesh(crate::mesh_cmd::MeshJob::from_args(args)?)),
         }
     }
 }

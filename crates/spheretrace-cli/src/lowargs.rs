@@ -94,6 +94,18 @@ pub enum Command {
         spheretrace slice examples/csg.rhai -o slice.png --plane y=0.5\n  \
         spheretrace slice default -o slice.svg --plane z=0 --size 600x600 --contours 12")]
     Slice(crate::diagram_cmd::SliceArgs),
+    /// Mesh a scene's surface into a triangle mesh file (.stl, .obj, .ply, .glb).
+    #[command(
+        long_about = "Mesh a scene's surface into a watertight triangle mesh: binary STL, OBJ, binary \
+        PLY or glTF binary (.glb), by the extension, with per-vertex normals (and material colours \
+        in OBJ, PLY and glTF). The mesher skips space that interval bounds prove empty or full and \
+        keeps sharp edges (--mode sharp, dual contouring) or makes a smooth surface net (--mode \
+        smooth). The file is written atomically.",
+        after_long_help = "Examples:\n  \
+            spheretrace mesh examples/csg.rhai -o csg.stl --bounds=-2,-0.5,-2:2,2,2\n  \
+            spheretrace mesh spheres -o spheres.glb --resolution 256 --mode smooth"
+    )]
+    Mesh(crate::mesh_cmd::MeshArgs),
     /// Time repeated renders of a scene (no file is written).
     #[command(long_about = "Render a scene several times and print the median time, primary rays \
         per second, mean sphere-tracing steps per primary ray and distance-field evaluations \
@@ -178,6 +190,7 @@ impl Command {
             Command::Bake(a) => Some(&a.params),
             Command::Diagram(a) => Some(&a.params),
             Command::Slice(a) => Some(&a.params),
+            Command::Mesh(a) => Some(&a.params),
             _ => None,
         }
     }

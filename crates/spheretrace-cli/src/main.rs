@@ -13,6 +13,7 @@ mod diagram_cmd;
 mod eval_cmd;
 mod hiargs;
 mod lowargs;
+mod mesh_cmd;
 mod progress;
 mod render_cmd;
 mod report;
@@ -67,6 +68,7 @@ fn run(hi: HiArgs) -> anyhow::Result<()> {
         HiArgs::Eval(job) => eval_cmd::run(&job),
         HiArgs::Bake(job) => bake_cmd::bake(&job),
         HiArgs::Import(job) => bake_cmd::import(&job),
+        HiArgs::Mesh(job) => mesh_cmd::run(&job),
         HiArgs::Diagram(job) => {
             let mut out = io::stdout().lock();
             diagram_cmd::run(&job, &mut out)?;

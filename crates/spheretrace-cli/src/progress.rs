@@ -16,10 +16,15 @@ pub struct Progress {
 
 impl Progress {
     pub fn new(quiet: bool) -> Progress {
+        Progress::labelled(quiet, "rendering", "tiles")
+    }
+
+    /// A bar that reads `{what} [bar] done/total {unit}`.
+    pub fn labelled(quiet: bool, what: &str, unit: &str) -> Progress {
         let bar = (!quiet && std::io::stderr().is_terminal()).then(|| {
             let bar = ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr());
-            let style = ProgressStyle::with_template("rendering {bar:40} {pos}/{len} tiles, {elapsed} (eta {eta})")
-                .unwrap_or_else(|_| ProgressStyle::default_bar());
+            let template = format!("{what} {{bar:40}} {{pos}}/{{len}} {unit}, {{elapsed}} (eta {{eta}})");
+            let style = ProgressStyle::with_template(&template).unwrap_or_else(|_| ProgressStyle::default_bar());
             bar.set_style(style);
             bar
         });

@@ -79,7 +79,8 @@ pub fn patches(d: &[f32; 8]) -> Patches {
                     let f = q.map(|c| d[c] as f64);
                     // The value at the saddle of the bilinear interpolant.
                     let saddle = (f[0] * f[2] - f[1] * f[3]) / (f[0] + f[2] - f[1] - f[3]);
-                    let saddle_inside = !(saddle >= 0.0);
+                    // A NaN (a zero denominator) counts as inside, on both sides.
+                    let saddle_inside = saddle < 0.0 || saddle.is_nan();
                     if saddle_inside == inside(d[q[0]]) {
                         // q0 and q2 are joined across the face: the segments
                         // cut off q1 (edges 0, 1) and q3 (edges 2, 3).
@@ -97,7 +98,7 @@ pub fn patches(d: &[f32; 8]) -> Patches {
     let mut of_edge = [NONE; 12];
     let mut root_patch = [NONE; 12];
     let mut count = 0u8;
-    for e in 0..12 {
+    for (e, patch) in of_edge.iter_mut().enumerate() {
         let (a, b) = edge_corners(e);
         if inside(d[a]) != inside(d[b]) {
             let r = find(&mut parent, e);
@@ -105,7 +106,7 @@ pub fn patches(d: &[f32; 8]) -> Patches {
                 root_patch[r] = count;
                 count += 1;
             }
-            of_edge[e] = root_patch[r];
+            *patch = root_patch[r];
         }
     }
     Patches { of_edge, count }

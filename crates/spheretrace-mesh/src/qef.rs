@@ -67,27 +67,23 @@ fn symmetric_eigen(m: DMat3) -> (DVec3, DMat3) {
                 continue;
             }
             let theta = (a[q][q] - a[p][p]) / (2.0 * a[p][q]);
+            // signum(0) is 1: a zero θ rotates by 45°.
             let t = theta.signum() / (theta.abs() + (theta * theta + 1.0).sqrt());
-            let t = if theta == 0.0 { 1.0 } else { t };
             let c = 1.0 / (t * t + 1.0).sqrt();
             let s = t * c;
             // A ← Jᵀ A J, with the rotation J in the (p, q) plane.
-            for k in 0..3 {
-                let (akp, akq) = (a[k][p], a[k][q]);
-                a[k][p] = c * akp - s * akq;
-                a[k][q] = s * akp + c * akq;
+            for row in &mut a {
+                let (akp, akq) = (row[p], row[q]);
+                row[p] = c * akp - s * akq;
+                row[q] = s * akp + c * akq;
             }
-            for k in 0..3 {
-                let (apk, aqk) = (a[p][k], a[q][k]);
-                a[p][k] = c * apk - s * aqk;
-                a[q][k] = s * apk + c * aqk;
-            }
+            let (ap, aq) = (a[p], a[q]);
+            a[p] = std::array::from_fn(|k| c * ap[k] - s * aq[k]);
+            a[q] = std::array::from_fn(|k| s * ap[k] + c * aq[k]);
             // V ← V J: `v[col]` holds column `col`.
             let (vp, vq) = (v[p], v[q]);
-            for k in 0..3 {
-                v[p][k] = c * vp[k] - s * vq[k];
-                v[q][k] = s * vp[k] + c * vq[k];
-            }
+            v[p] = std::array::from_fn(|k| c * vp[k] - s * vq[k]);
+            v[q] = std::array::from_fn(|k| s * vp[k] + c * vq[k]);
         }
     }
     (DVec3::new(a[0][0], a[1][1], a[2][2]), DMat3::from_cols(DVec3::from(v[0]), DVec3::from(v[1]), DVec3::from(v[2])))

@@ -208,10 +208,10 @@ pub fn write_glb(mesh: &TriangleMesh, out: &mut impl Write) -> io::Result<()> {
         doc["buffers"] = json!([{"byteLength": bin.len()}]);
     }
     let mut text = serde_json::to_vec(&doc).map_err(io::Error::other)?;
-    while text.len() % 4 != 0 {
+    while !text.len().is_multiple_of(4) {
         text.push(b' ');
     }
-    while bin.len() % 4 != 0 {
+    while !bin.len().is_multiple_of(4) {
         bin.push(0);
     }
     let bin_chunk = if bin.is_empty() { 0 } else { 8 + bin.len() };
