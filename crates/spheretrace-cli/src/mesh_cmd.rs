@@ -56,6 +56,10 @@ pub struct MeshArgs {
     #[arg(short, long)]
     pub quiet: bool,
 
+    /// Also print the time of each stage: search (octree and samples), vertices, faces, normals and colours.
+    #[arg(long)]
+    pub timings: bool,
+
     #[command(flatten)]
     pub params: ParamArgs,
 }
@@ -68,6 +72,7 @@ pub struct MeshJob {
     pub format: Format,
     pub options: MeshOptions,
     pub quiet: bool,
+    pub timings: bool,
 }
 
 impl MeshJob {
@@ -108,7 +113,15 @@ impl MeshJob {
             None => args.resolution.unwrap_or(DEFAULT_RESOLUTION),
         };
         let options = MeshOptions { bounds, resolution, mode, threads: args.threads };
-        Ok(MeshJob { scene_name: args.scene, scene, output: args.output, format, options, quiet: args.quiet })
+        Ok(MeshJob {
+            scene_name: args.scene,
+            scene,
+            output: args.output,
+            format,
+            options,
+            quiet: args.quiet,
+            timings: args.timings,
+        })
     }
 }
 
@@ -175,5 +188,19 @@ pub fn run(job: &MeshJob) -> Result<()> {
         if out.stats.clipped { ", closed at the bounds" } else { "" },
         job.output.display()
     );
+    if job.timings {
+        let p = out.stats.phases;
+        let s = out.stats.search;
+        eprintln!(
+            "spheretrace: stages: search {} ({} of {} blocks, {} samples), vertices {}, faces {}, normals and colours {}",
+            report::duration(p.search),
+            s.blocks_sampled,
+            s.blocks_total,
+            s.samples,
+            report::duration(p.vertices),
+            report::duration(p.faces),
+            report::duration(out.stats.elapsed - p.search - p.vertices - p.faces)
+        );
+    }
     Ok(())
 }

@@ -135,14 +135,29 @@ pub fn vertices(
     program: &Program,
     lattice: &Lattice,
     cells: &[Cell],
+    index: &CellIndex,
     mode: Mode,
 ) -> (Vec<Vec3>, Vec<CellVertices>) {
+    let crossings = edge_crossings(shape, program, lattice, cells, mode);
+    // The crossing on edge `e` of `cell`, from the edge's owner.
+    let lookup = |cell: &Cell, e: usize| -> Crossing {
+        let (axis, bu, bv) = (e / 4, e & 1, e >> 1 & 1);
+        let mut owner = cell.index;
+        for (a, bit) in [((axis + 1) % 3, bu), ((axis + 2) % 3, bv)] {
+            match owner[a].checked_sub(1 - bit as u32) {
+                Some(i) => owner[a] = i,
+                None => return Crossing::NONE,
+            }
+        }
+        index.get(&key(owner)).map_or(Crossing::NONE, |&i| crossings[i as usize][axis])
+    };
     let per_cell: Vec<(Patches, Vec<Vec3>)> = cells
         .par_iter()
-        .map_init(Evaluator::new, |eval, cell| {
+        .map(|cell| {
             let patches = patches(&cell.d);
-            let verts =
-                (0..patches.count).map(|p| place(shape, program, eval, lattice, cell, &patches, p, mode)).collect();
+            let verts = (0..patches.count)
+                .map(|p| place(shape, lattice, cell, &patches, p, mode, |e| lookup(cell, e)))
+                .collect();
             (patches, verts)
         })
         .collect();
@@ -202,46 +217,87 @@ fn crossing(program: &Program, eval: &mut Evaluator, a: Vec3, b: Vec3, da: f32, 
 /// Newton steps that pull a smooth-mode vertex onto the surface.
 const PROJECTION_STEPS: usize = 8;
 
-/// Where patch `p` of `cell` gets its vertex.
-#[allow(clippy::too_many_arguments)]
-fn place(
+/// Where the surface crosses an edge: the fraction along it from its
+/// start corner, and the unit normal there (sharp mode only).
+#[derive(Clone, Copy, Debug)]
+pub struct Crossing {
+    pub t: f32,
+    pub normal: Vec3,
+}
+
+impl Crossing {
+    const NONE: Crossing = Crossing { t: f32::NAN, normal: Vec3::ZERO };
+}
+
+/// The index of each cell in the sorted cell list, by [`key`].
+pub type CellIndex = std::collections::HashMap<u64, u32>;
+
+/// The crossings of each cell's three owned edges (edge `axis·4 + 3`, the
+/// one at its far corner along the two other axes), found once per edge
+/// though four cells use each.
+fn edge_crossings(
     shape: &Shape,
     program: &Program,
-    eval: &mut Evaluator,
+    lattice: &Lattice,
+    cells: &[Cell],
+    mode: Mode,
+) -> Vec<[Crossing; 3]> {
+    let h = lattice.h;
+    cells
+        .par_iter()
+        .map_init(Evaluator::new, |eval, cell| {
+            std::array::from_fn(|axis| {
+                let e = axis * 4 + 3;
+                if !cell.edge_crosses(e) {
+                    return Crossing::NONE;
+                }
+                let (a, b) = edge_corners(e);
+                let corner = |c: usize| {
+                    let o = corner_offset(c);
+                    lattice.point([cell.index[0] + o[0], cell.index[1] + o[1], cell.index[2] + o[2]])
+                };
+                let (pa, pb) = (corner(a), corner(b));
+                let t = crossing(program, eval, pa, pb, cell.d[a], cell.d[b], ROOT_TOLERANCE * h) as f32;
+                let normal = match mode {
+                    Mode::Sharp => shape.gradient(pa + (pb - pa) * t, GRADIENT_STEP * h).normalize_or_zero(),
+                    Mode::Smooth => Vec3::ZERO,
+                };
+                Crossing { t, normal }
+            })
+        })
+        .collect()
+}
+
+/// Where patch `p` of `cell` gets its vertex; `crossing(e)` gives the
+/// crossing on edge `e`.
+fn place(
+    shape: &Shape,
     lattice: &Lattice,
     cell: &Cell,
     patches: &Patches,
     p: u8,
     mode: Mode,
+    crossing: impl Fn(usize) -> Crossing,
 ) -> Vec3 {
     let origin = lattice.point(cell.index);
     let h = lattice.h;
     let delta = GRADIENT_STEP * h;
-    // Crossings in cell units, [0, 1]³.
-    let mut crossings: Vec<DVec3> = Vec::with_capacity(12);
-    let corner = |c: usize| {
-        let o = corner_offset(c);
-        lattice.point([cell.index[0] + o[0], cell.index[1] + o[1], cell.index[2] + o[2]])
-    };
+    // Crossings in cell units, [0, 1]³, with their normals.
+    let mut crossings: Vec<(DVec3, DVec3)> = Vec::with_capacity(12);
     for e in (0..12).filter(|&e| patches.of_edge[e] == p) {
         let (a, b) = edge_corners(e);
-        let t = crossing(program, eval, corner(a), corner(b), cell.d[a], cell.d[b], ROOT_TOLERANCE * h);
+        let c = crossing(e);
+        let t = if c.t.is_finite() { c.t as f64 } else { 0.5 };
         let (oa, ob) = (corner_offset(a), corner_offset(b));
         let pa = DVec3::new(oa[0] as f64, oa[1] as f64, oa[2] as f64);
         let pb = DVec3::new(ob[0] as f64, ob[1] as f64, ob[2] as f64);
-        crossings.push(pa + (pb - pa) * t);
+        crossings.push((pa + (pb - pa) * t, c.normal.as_dvec3()));
     }
-    let mass = crossings.iter().copied().sum::<DVec3>() / crossings.len().max(1) as f64;
+    let mass = crossings.iter().map(|c| c.0).sum::<DVec3>() / crossings.len().max(1) as f64;
     let to_world = |x: DVec3| origin + x.as_vec3() * h;
     let start = match mode {
         Mode::Sharp => {
-            let planes: Vec<(DVec3, DVec3)> = crossings
-                .iter()
-                .filter_map(|&x| {
-                    let n = shape.gradient(to_world(x), delta).as_dvec3().normalize_or_zero();
-                    (n != DVec3::ZERO).then_some((x, n))
-                })
-                .collect();
+            let planes: Vec<(DVec3, DVec3)> = crossings.iter().copied().filter(|c| c.1 != DVec3::ZERO).collect();
             let x = qef::solve(&planes, mass);
             if x.is_finite() {
                 x
@@ -278,12 +334,11 @@ pub fn triangles(
     shape: &Shape,
     lattice: &Lattice,
     cells: &[Cell],
+    index: &CellIndex,
     info: &[CellVertices],
     positions: &[Vec3],
     mode: Mode,
 ) -> Vec<[u32; 3]> {
-    let index: std::collections::HashMap<u64, u32> =
-        cells.iter().enumerate().map(|(i, c)| (key(c.index), i as u32)).collect();
     let h = lattice.h;
     cells
         .par_iter()

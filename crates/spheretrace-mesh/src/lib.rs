@@ -142,7 +142,21 @@ pub struct MeshStats {
     pub surface_cells: usize,
     /// Whether the solid reaches the bounds and was closed there.
     pub clipped: bool,
+    pub phases: Phases,
+    /// The whole run; what the phases leave is the vertex normals and
+    /// colours.
     pub elapsed: Duration,
+}
+
+/// Time spent in the stages of [`mesh`].
+#[derive(Clone, Copy, Debug, Default)]
+pub struct Phases {
+    /// Octree, block sampling and closure.
+    pub search: Duration,
+    /// Crossings, normals and vertex placement.
+    pub vertices: Duration,
+    /// Quads and their split into triangles.
+    pub faces: Duration,
 }
 
 /// Why a mesh could not be made.
@@ -215,8 +229,12 @@ fn mesh_on(shape: &Shape, lattice: &Lattice, mode: Mode, progress: &(impl Fn(usi
     let clipped_shape = intersection([shape.clone(), box_shape.clone()]);
     let program = Program::compile(&clipped_shape);
     let (cells, search) = sparse::surface_cells(&clipped_shape, &program, lattice, progress);
-    let (positions, info) = contour::vertices(&clipped_shape, &program, lattice, &cells, mode);
-    let triangles = contour::triangles(&clipped_shape, lattice, &cells, &info, &positions, mode);
+    let t_search = start.elapsed();
+    let index: contour::CellIndex = cells.iter().enumerate().map(|(i, c)| (sparse::key(c.index), i as u32)).collect();
+    let (positions, info) = contour::vertices(&clipped_shape, &program, lattice, &cells, &index, mode);
+    let t_vertices = start.elapsed();
+    let triangles = contour::triangles(&clipped_shape, lattice, &cells, &index, &info, &positions, mode);
+    let t_faces = start.elapsed();
     let delta = contour::GRADIENT_STEP * lattice.h;
     let normals = positions.par_iter().map(|&p| clipped_shape.gradient(p, delta).normalize_or_zero()).collect();
     // Colours and the clipping test both need the original shape's sample.
@@ -234,6 +252,7 @@ fn mesh_on(shape: &Shape, lattice: &Lattice, mode: Mode, progress: &(impl Fn(usi
         search,
         surface_cells: cells.len(),
         clipped,
+        phases: Phases { search: t_search, vertices: t_vertices - t_search, faces: t_faces - t_vertices },
         elapsed: start.elapsed(),
     };
     MeshOutput { mesh, stats }
