@@ -9,7 +9,10 @@
 //! face: the asymptotic decider picks the pairing from the face's four
 //! values alone, so both cells that share the face agree), and a patch is a
 //! loop of segments. Each patch gets its own vertex, so two sheets passing
-//! through one cell are not pinched into one vertex.
+//! through one cell are not pinched into one vertex. Where a patch on each
+//! side of an ambiguous face would hold both of its segments (sheets closer
+//! than a cell), the face's pairing is swapped for both cells
+//! ([`resolve_double_passes`]).
 //!
 //! # Quads and winding
 //!
@@ -45,8 +48,9 @@ pub struct Patches {
 }
 
 /// Groups the sign-changing edges of a cell with corner values `d` into
-/// patches (see the module docs).
-pub fn patches(d: &[f32; 8]) -> Patches {
+/// patches (see the module docs). Bit `2·axis + side` of `flips` swaps the
+/// decider's pairing on that face (see [`resolve_double_passes`]).
+pub fn patches(d: &[f32; 8], flips: u8) -> Patches {
     let mut parent: [usize; 12] = std::array::from_fn(|e| e);
     fn find(parent: &mut [usize; 12], mut e: usize) -> usize {
         while parent[e] != e {
@@ -81,7 +85,8 @@ pub fn patches(d: &[f32; 8]) -> Patches {
                     let saddle = (f[0] * f[2] - f[1] * f[3]) / (f[0] + f[2] - f[1] - f[3]);
                     // A NaN (a zero denominator) counts as inside, on both sides.
                     let saddle_inside = saddle < 0.0 || saddle.is_nan();
-                    if saddle_inside == inside(d[q[0]]) {
+                    let flip = flips >> (2 * axis + side) & 1 == 1;
+                    if (saddle_inside == inside(d[q[0]])) != flip {
                         // q0 and q2 are joined across the face: the segments
                         // cut off q1 (edges 0, 1) and q3 (edges 2, 3).
                         join(edges[0], edges[1]);
@@ -151,10 +156,11 @@ pub fn vertices(
         }
         index.get(&key(owner)).map_or(Crossing::NONE, |&i| crossings[i as usize][axis])
     };
+    let all = resolve_double_passes(lattice, cells, index);
     let per_cell: Vec<(Patches, Vec<Vec3>)> = cells
         .par_iter()
-        .map(|cell| {
-            let patches = patches(&cell.d);
+        .zip(&all)
+        .map(|(cell, &patches)| {
             let verts = (0..patches.count)
                 .map(|p| place(shape, lattice, cell, &patches, p, mode, |e| lookup(cell, e)))
                 .collect();
@@ -216,6 +222,74 @@ fn crossing(program: &Program, eval: &mut Evaluator, a: Vec3, b: Vec3, da: f32, 
 
 /// Newton steps that pull a smooth-mode vertex onto the surface.
 const PROJECTION_STEPS: usize = 8;
+
+/// The face `(axis, side)`'s two contour segments as pairs of edges,
+/// when it is ambiguous (four crossings). Edges 0 and 2 of the face lie in
+/// different segments whichever way they are paired.
+fn face_segments(d: &[f32; 8], axis: usize, side: usize) -> Option<[(usize, usize); 2]> {
+    let (u, v) = ((axis + 1) % 3, (axis + 2) % 3);
+    let q0 = side << axis;
+    let q = [q0, q0 | 1 << u, q0 | 1 << u | 1 << v, q0 | 1 << v];
+    let ambiguous = (0..4).all(|i| inside(d[q[i]]) != inside(d[q[(i + 1) % 4]]));
+    if !ambiguous {
+        return None;
+    }
+    let edges = [0, 1, 2, 3].map(|i| edge_between(q[i], q[(i + 1) % 4]));
+    Some([(edges[0], edges[1]), (edges[2], edges[3])])
+}
+
+/// Whether one patch of the cell holds both segments of an ambiguous face.
+fn double_pass(p: &Patches, d: &[f32; 8], axis: usize, side: usize) -> bool {
+    face_segments(d, axis, side).is_some_and(|[(a, _), (c, _)]| p.of_edge[a] == p.of_edge[c])
+}
+
+/// The patches of every cell, with the pairing swapped on ambiguous faces
+/// where one patch on each side would hold both of the face's segments:
+/// those two vertices would be joined by two quads' edges, an edge with
+/// four triangles. Any pairing that both cells of a face share keeps the
+/// mesh closed; the decider's is the default, and the swap is kept only
+/// where it removes the double pass on at least one side.
+fn resolve_double_passes(lattice: &Lattice, cells: &[Cell], index: &CellIndex) -> Vec<Patches> {
+    let mut all: Vec<Patches> = cells.par_iter().map(|c| patches(&c.d, 0)).collect();
+    let mut flips = vec![0u8; cells.len()];
+    // (lower cell, upper cell, axis) of each face that needs a swap.
+    let bad: Vec<(usize, usize, usize)> = cells
+        .par_iter()
+        .enumerate()
+        .flat_map_iter(|(i, cell)| {
+            let all = &all;
+            (0..3).filter_map(move |axis| {
+                if !double_pass(&all[i], &cell.d, axis, 1) {
+                    return None;
+                }
+                let mut n = cell.index;
+                n[axis] += 1;
+                if n[axis] >= lattice.cells[axis] {
+                    return None;
+                }
+                let j = *index.get(&key(n))? as usize;
+                double_pass(&all[j], &cells[j].d, axis, 0).then_some((i, j, axis))
+            })
+        })
+        .collect();
+    for &(i, j, axis) in &bad {
+        flips[i] |= 1 << (2 * axis + 1);
+        flips[j] |= 1 << (2 * axis);
+    }
+    for &(i, j, axis) in &bad {
+        let (pi, pj) = (patches(&cells[i].d, flips[i]), patches(&cells[j].d, flips[j]));
+        if double_pass(&pi, &cells[i].d, axis, 1) && double_pass(&pj, &cells[j].d, axis, 0) {
+            // The swap does not help here: keep the decider's pairing.
+            flips[i] &= !(1 << (2 * axis + 1));
+            flips[j] &= !(1 << (2 * axis));
+        }
+    }
+    for &(i, j, _) in &bad {
+        all[i] = patches(&cells[i].d, flips[i]);
+        all[j] = patches(&cells[j].d, flips[j]);
+    }
+    all
+}
 
 /// Where the surface crosses an edge: the fraction along it from its
 /// start corner, and the unit normal there (sharp mode only).
@@ -443,7 +517,7 @@ mod tests {
     fn one_inside_corner_is_one_patch() {
         let mut d = [1.0f32; 8];
         d[0] = -1.0;
-        let p = patches(&d);
+        let p = patches(&d, 0);
         assert_eq!(p.count, 1);
         assert_eq!(p.of_edge.iter().filter(|&&g| g != NONE).count(), 3);
     }
@@ -453,7 +527,7 @@ mod tests {
         let mut d = [1.0f32; 8];
         d[0] = -1.0;
         d[7] = -1.0;
-        assert_eq!(patches(&d).count, 2);
+        assert_eq!(patches(&d, 0).count, 2);
     }
 
     #[test]
@@ -462,8 +536,8 @@ mod tests {
         // inside. Strongly inside corners join them across the face.
         let mut d = [1.0f32; 8];
         (d[0], d[3], d[1], d[2]) = (-1.0, -1.0, 0.1, 0.1);
-        assert_eq!(patches(&d).count, 1);
+        assert_eq!(patches(&d, 0).count, 1);
         (d[0], d[3], d[1], d[2]) = (-0.1, -0.1, 1.0, 1.0);
-        assert_eq!(patches(&d).count, 2);
+        assert_eq!(patches(&d, 0).count, 2);
     }
 }

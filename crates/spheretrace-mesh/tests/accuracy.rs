@@ -68,3 +68,18 @@ fn sign(bit: usize) -> f32 {
         -1.0
     }
 }
+
+/// Two sheets closer than a cell (a shell thinner than a cell) meet in
+/// cells where, with the asymptotic decider alone, one patch on each side
+/// of an ambiguous face held both of its segments: edges with four
+/// triangles.
+#[test]
+fn thin_shell_has_no_edge_with_four_triangles() {
+    let shape = sphere(1.0).rotate_y(17.0).onion(0.012).smooth_union(&torus(0.7, 0.01).rotate_x(31.0), 0.02);
+    for mode in MODES {
+        for resolution in [40, 48, 64] {
+            let out = run(&shape, None, resolution, mode);
+            assert_sound(&format!("shell {} at {resolution}", mode.name()), &out);
+        }
+    }
+}

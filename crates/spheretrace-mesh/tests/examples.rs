@@ -10,7 +10,7 @@ mod common;
 
 use std::path::{Path, PathBuf};
 
-use common::{assert_sound_but, max_vertex_error, run, MODES};
+use common::{assert_sound, max_vertex_error, run, MODES};
 use glam::Vec3;
 use spheretrace_core::Aabb;
 
@@ -22,15 +22,12 @@ const RESOLUTION: usize = 48;
 /// inside it, and it cuts a slab out of the ground.
 const UNBOUNDED_BOX: (Vec3, Vec3) = (Vec3::new(-4.0, -0.5, -4.0), Vec3::new(4.0, 4.0, 4.0));
 
-/// Known shortfalls at [`RESOLUTION`], each with the most it may reach:
-/// `(scene, non-manifold edges, vertex error in cells)`. The shells scene
-/// has shells thinner than a cell, whose two sides meet in cells where one
-/// patch crosses an ambiguous face twice (see the mesher's docs); showcase
-/// has one such cell. These four have features smaller than
-/// a cell (cone tips, thin posts) where a vertex cannot reach the surface
-/// from inside its cell.
-const KNOWN: [(&str, usize, f32); 4] =
-    [("shells.rhai", 18, 0.15), ("showcase.rhai", 1, 0.35), ("primitives.rhai", 0, 0.25), ("repetition.rhai", 0, 0.12)];
+/// Known shortfalls at [`RESOLUTION`]: `(scene, the largest vertex error
+/// in cells)`. These scenes have features smaller than a cell (cone tips,
+/// thin posts and shells, small bollards), where a vertex that stays inside
+/// its cell cannot always reach the surface.
+const KNOWN: [(&str, f32); 4] =
+    [("primitives.rhai", 0.25), ("repetition.rhai", 0.12), ("shells.rhai", 0.15), ("showcase.rhai", 0.35)];
 
 fn examples() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
@@ -56,8 +53,10 @@ fn every_example_meshes_watertight_in_both_modes() {
             let label = format!("{name} {}", mode.name());
             let result = std::panic::catch_unwind(|| {
                 let out = run(&scene.shape, bounds, RESOLUTION, mode);
-                let (nonmanifold, max_err) = KNOWN.iter().find(|k| k.0 == name).map_or((0, 0.1), |&(_, n, e)| (n, e));
-                let topo = assert_sound_but(&label, &out, nonmanifold);
+                let max_err = KNOWN.iter().find(|k| k.0 == name).map_or(0.1, |k| k.1);
+                // shells.rhai here had 18 edges with four triangles before
+                // ambiguous faces were resolved per face pair.
+                let topo = assert_sound(&label, &out);
                 let err = max_vertex_error(&scene.shape, &out);
                 eprintln!(
                     "{label}: {} vertices, {} triangles, {topo}, max |D(v)| {err:.3} cells",

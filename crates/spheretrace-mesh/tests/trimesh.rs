@@ -103,11 +103,7 @@ fn trimesh_agrees_the_meshes_are_watertight() {
     }
     eprintln!("trimesh checked {} meshes; not watertight: {open:?}", files.len());
     assert!(disagreements.is_empty(), "{disagreements:#?}");
-    // Only scenes with sheets closer than a cell may have non-manifold
-    // edges (see tests/examples.rs and docs/mesh.md); at 40 cells that is
-    // primitives (4 such edges), and shells and showcase at other sizes.
-    for o in &open {
-        let known = ["shells-", "showcase-", "primitives-"].iter().any(|k| o.starts_with(k));
-        assert!(known && o.contains("0 boundary") && o.contains("0 misoriented"), "{o}");
-    }
+    // primitives at 40 cells had 4 edges with four triangles before
+    // ambiguous faces were resolved per face pair.
+    assert!(open.is_empty(), "{open:#?}");
 }

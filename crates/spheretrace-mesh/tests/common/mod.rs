@@ -18,17 +18,9 @@ pub fn run(shape: &Shape, bounds: Option<Aabb>, resolution: usize, mode: Mode) -
 /// Asserts that the mesh is closed, edge-manifold, consistently wound
 /// outwards and free of degenerate triangles.
 pub fn assert_sound(name: &str, out: &MeshOutput) -> Topology {
-    assert_sound_but(name, out, 0)
-}
-
-/// [`assert_sound`], allowing up to `nonmanifold` edges with four
-/// triangles.
-pub fn assert_sound_but(name: &str, out: &MeshOutput, nonmanifold: usize) -> Topology {
     let topo = Topology::of(&out.mesh);
     assert!(!out.mesh.triangles.is_empty(), "{name}: no triangles");
-    assert_eq!(topo.boundary_edges, 0, "{name}: {topo}");
-    assert_eq!(topo.misoriented_edges, 0, "{name}: {topo}");
-    assert!(topo.nonmanifold_edges <= nonmanifold, "{name}: {topo}");
+    assert!(topo.is_watertight(), "{name}: {topo}");
     assert_eq!(topo.degenerate_triangles, 0, "{name}: {topo}");
     assert!(topo.volume > 0.0, "{name}: volume {} (inward winding)", topo.volume);
     topo
