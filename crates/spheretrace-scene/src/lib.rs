@@ -41,6 +41,7 @@ mod check;
 mod docs;
 mod error;
 mod keys;
+mod mesh_cache;
 mod registry;
 mod run;
 mod scene_fns;
@@ -60,6 +61,7 @@ pub use assets::{DEFAULT_MESH_RESOLUTION, MAX_MESH_RESOLUTION};
 pub use check::{check, CheckReport, Warning};
 pub use docs::reference_markdown;
 pub use error::{ErrorKind, SceneError};
+pub use mesh_cache::default_dir as default_mesh_cache_dir;
 pub use scene_fns::default_lights;
 /// Size limits for grids read or baked by `grid()` and `mesh()`.
 pub use spheretrace_field::Limits as GridLimits;
@@ -93,10 +95,25 @@ pub struct Limits {
     /// Most shape nodes plus child links built over the whole run: bounds
     /// the memory of shapes built and thrown away or kept in arrays.
     pub max_built_nodes: usize,
+    /// Most leaf evaluations one evaluation of a shape may make
+    /// ([`Shape::eval_cost`]): nested `repeat`, `repeat_limited` and
+    /// `polar` multiply their copies, so a short script could otherwise
+    /// ask for billions per point.
+    pub max_eval_cost: u64,
+    /// Most bytes `print` and `debug` may write over the whole run; what
+    /// comes after is dropped, with one line saying so.
+    pub max_print_bytes: usize,
+    /// Most bytes of strings, array elements and map entries (16 bytes
+    /// each) held by the script's variables at once, all together: the
+    /// per-value limits alone let many values add up to gigabytes.
+    pub max_script_bytes: usize,
     /// Longest script, in bytes.
     pub max_source_len: usize,
     /// Wall-clock limit for compiling and running the script.
     pub time_limit: Duration,
+    /// Wall-clock limit for reading and baking every file the scene loads
+    /// (`grid()`, `mesh()`), all together; not counted in `time_limit`.
+    pub asset_time_limit: Duration,
 }
 
 impl Default for Limits {
@@ -111,8 +128,12 @@ impl Default for Limits {
             max_nodes: 100_000,
             max_depth: 256,
             max_built_nodes: 2_000_000,
+            max_eval_cost: 1 << 20,
+            max_print_bytes: 1 << 20,
+            max_script_bytes: 64 << 20,
             max_source_len: 4 << 20,
             time_limit: Duration::from_secs(5),
+            asset_time_limit: Duration::from_secs(60),
         }
     }
 }
@@ -140,6 +161,9 @@ pub struct LoadOptions {
     /// The largest grid `grid()` may load and `mesh()` may bake, in
     /// samples (default [`spheretrace_field::DEFAULT_MAX_SAMPLES`], 2·512³).
     pub grid_limits: GridLimits,
+    /// The folder where `mesh()` keeps baked meshes between loads (see
+    /// [`default_mesh_cache_dir`]); `None` bakes at every load.
+    pub mesh_cache: Option<PathBuf>,
     /// Receives `print`/`debug` output; `None` writes it to stderr
     /// (never stdout, which may carry image data).
     pub print: Option<PrintFn>,
@@ -153,6 +177,7 @@ impl std::fmt::Debug for LoadOptions {
             .field("base_dir", &self.base_dir)
             .field("allow_outside_paths", &self.allow_outside_paths)
             .field("grid_limits", &self.grid_limits)
+            .field("mesh_cache", &self.mesh_cache)
             .field("print", &self.print.as_ref().map(|_| "<fn>"))
             .finish()
     }
@@ -210,6 +235,10 @@ pub struct Loaded {
     /// [`LoadOptions::print`] when raised, so callers of [`load_file`],
     /// which returns only the scene, still show them.
     pub warnings: Vec<String>,
+    /// The files the scene read (grids with their sidecars, meshes),
+    /// resolved, each once: what `render --watch` watches besides the
+    /// script.
+    pub files: Vec<PathBuf>,
 }
 
 /// Loads the scene script at `path`.
@@ -285,5 +314,19 @@ pub fn eval_points(shape: &Shape, points: &[[f64; 3]]) -> Vec<f32> {
         .par_iter()
         .with_min_len(1024)
         .map(|p| shape.distance(glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32)))
+        .collect()
+}
+
+/// The field and its gradient at each point, `[D, ∂D/∂x, ∂D/∂y, ∂D/∂z]`
+/// ([`Shape::distance_and_gradient`], with central-difference step `delta`
+/// where the tree needs one), in order, in parallel.
+pub fn eval_points_with_gradient(shape: &Shape, points: &[[f64; 3]], delta: f32) -> Vec<[f32; 4]> {
+    points
+        .par_iter()
+        .with_min_len(256)
+        .map(|p| {
+            let (d, g) = shape.distance_and_gradient(glam::Vec3::new(p[0] as f32, p[1] as f32, p[2] as f32), delta);
+            [d, g.x, g.y, g.z]
+        })
         .collect()
 }

@@ -2,9 +2,13 @@
 //!
 //! [`load_mesh`] reads `.obj` (tobj) and `.stl` (stl_io, ASCII or binary)
 //! into a triangle soup, cleaning it: triangles with a NaN or infinite
-//! vertex, an index past the vertex list, or (near) zero area are dropped
-//! and counted in a [`MeshReport`], which the caller shows the user. A mesh
-//! with no triangle left is an error. PLY is not read: the maintained PLY
+//! vertex, an index past the vertex list, (near) zero area, or the same
+//! positions as a triangle kept before (a stacked copy, which would make
+//! every distance query visit each copy) are dropped and counted in a
+//! [`MeshReport`], which the caller shows the user. A mesh with no triangle
+//! left is an error. A mesh wound the wrong way round as a whole (inward
+//! normals) is flipped, and one whose neighbouring triangles disagree is
+//! reported ([`Winding`]). PLY is not read: the maintained PLY
 //! crate needs a newer Rust than this workspace's minimum.
 //!
 //! [`MeshSdf`] is the signed distance: the exact unsigned distance to the
@@ -36,15 +40,17 @@
 //! need a finer grid (silhouette pixels differ at 64³).
 
 mod bvh;
+mod orient;
 mod sdf;
 
-use std::collections::HashMap;
+use std::collections::{HashMap, HashSet};
 use std::fmt;
 use std::path::Path;
 
 use glam::Vec3;
 use spheretrace_core::Aabb;
 
+pub use orient::Winding;
 pub use sdf::{mesh_to_grid, MeshSdf};
 
 use crate::error::{io, FieldError, Result};
@@ -68,21 +74,44 @@ pub struct MeshReport {
     pub degenerate: usize,
     /// Dropped for a vertex index past the vertex list.
     pub bad_index: usize,
+    /// Dropped as a copy of a triangle kept before it (the same three
+    /// vertex positions in the same cyclic order). Stacked copies add
+    /// nothing to the surface but make every distance query visit each.
+    pub duplicate: usize,
     /// Edges of kept triangles used by only one triangle: holes in the
     /// surface (0 for a closed mesh). Informational: the winding-number
     /// sign tolerates small holes.
     pub open_edges: usize,
+    /// How the triangles were wound; a reversed mesh has been flipped.
+    pub winding: Winding,
 }
 
 impl MeshReport {
     /// True when nothing was dropped.
     pub fn is_clean(&self) -> bool {
-        self.non_finite == 0 && self.degenerate == 0 && self.bad_index == 0
+        self.non_finite == 0 && self.degenerate == 0 && self.bad_index == 0 && self.duplicate == 0
     }
 
     /// Triangles dropped in all.
     pub fn dropped(&self) -> usize {
-        self.non_finite + self.degenerate + self.bad_index
+        self.non_finite + self.degenerate + self.bad_index + self.duplicate
+    }
+
+    /// What a user should be told about the mesh, in a few words (`None`
+    /// for a clean, closed, outward mesh); [`MeshReport`]'s `Display` says
+    /// the rest.
+    pub fn notice(&self) -> Option<&'static str> {
+        if !self.is_clean() {
+            Some("was cleaned")
+        } else if let Winding::Mixed { .. } = self.winding {
+            Some("has mixed winding")
+        } else if self.winding == Winding::Reversed {
+            Some("was wound inside out")
+        } else if self.open_edges > 0 {
+            Some("is not watertight")
+        } else {
+            None
+        }
     }
 }
 
@@ -99,23 +128,38 @@ impl fmt::Display for MeshReport {
         if self.bad_index > 0 {
             parts.push(format!("{} with a vertex index out of range", self.bad_index));
         }
+        if self.duplicate > 0 {
+            parts.push(format!("{} duplicates", self.duplicate));
+        }
         if !parts.is_empty() {
             write!(f, "; dropped {}", parts.join(", "))?;
         }
         if self.open_edges > 0 {
             write!(f, "; {} open edges (not watertight)", self.open_edges)?;
         }
+        match self.winding {
+            Winding::Outward => {}
+            Winding::Reversed => {
+                write!(f, "; reversed winding (inward normals, no inside): every triangle flipped")?
+            }
+            Winding::Mixed { edges } => write!(
+                f,
+                "; mixed winding: {edges} edges join triangles wound opposite ways, so the inside may be wrong (make the normals consistent in a mesh editor)"
+            )?,
+        }
         Ok(())
     }
 }
 
 impl Mesh {
-    /// Builds a cleaned mesh from indexed triangles, reporting what was
-    /// dropped (see the module docs).
+    /// Builds a cleaned, outward-wound mesh from indexed triangles,
+    /// reporting what was dropped or flipped (see the module docs).
     pub fn from_indexed(vertices: &[Vec3], triangles: &[[usize; 3]]) -> (Mesh, MeshReport) {
         let mut report = MeshReport { read: triangles.len(), ..MeshReport::default() };
         let mut out = Vec::with_capacity(triangles.len());
+        let mut kept = Vec::with_capacity(triangles.len());
         let mut edges: HashMap<(usize, usize), u32> = HashMap::new();
+        let mut seen: HashSet<[[u32; 3]; 3]> = HashSet::with_capacity(triangles.len());
         for t in triangles {
             if t.iter().any(|&i| i >= vertices.len()) {
                 report.bad_index += 1;
@@ -130,14 +174,20 @@ impl Mesh {
                 report.degenerate += 1;
                 continue;
             }
+            if !seen.insert(canonical(&v)) {
+                report.duplicate += 1;
+                continue;
+            }
             for e in 0..3 {
                 let (a, b) = (t[e], t[(e + 1) % 3]);
                 *edges.entry((a.min(b), a.max(b))).or_default() += 1;
             }
             out.push(v);
+            kept.push(*t);
         }
         report.kept = out.len();
         report.open_edges = edges.values().filter(|&&n| n == 1).count();
+        report.winding = orient::orient(&mut out, &kept);
         (Mesh { triangles: out }, report)
     }
 
@@ -145,6 +195,16 @@ impl Mesh {
     pub fn bounds(&self) -> Aabb {
         self.triangles.iter().flatten().fold(Aabb::EMPTY, |b, p| Aabb::new(b.min.min(*p), b.max.max(*p)))
     }
+}
+
+/// A triangle's vertex positions as bits, rotated to start at the smallest
+/// vertex: the same for every cyclic order of one triangle, different for
+/// the reversed one (which faces the other way).
+fn canonical(v: &[Vec3; 3]) -> [[u32; 3]; 3] {
+    // +0.0 and -0.0 are one position.
+    let bits = v.map(|p| (p + Vec3::ZERO).to_array().map(f32::to_bits));
+    let first = (0..3).min_by_key(|&i| bits[i]).unwrap_or(0);
+    [bits[first], bits[(first + 1) % 3], bits[(first + 2) % 3]]
 }
 
 /// A triangle whose area is negligible against its longest edge (f32
