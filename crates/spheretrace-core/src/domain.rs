@@ -500,8 +500,8 @@ pub static CATALOG: &[OpInfo] = &[
     OpInfo {
         name: "twist",
         kind: Kind::Domain,
-        params: &[Param { name: "k", ty: "float", doc: "radians of twist per unit of y" }],
-        summary: "Twists the shape about the y axis; twist(0) is the identity. Outside the cylinder of radius R around the child the field is continued by sqrt(d² + F²), with F the twisted field at p', the nearest point of the cylinder, and d = |p - p'|.",
+        params: &[Param { name: "k", ty: "float", doc: "twist in radians per unit of y (not degrees)" }],
+        summary: "Twists the shape about the y axis by k radians (not degrees) per unit of y; twist(0) is the identity. Outside the cylinder of radius R around the child the field is continued by sqrt(d² + F²), with F the twisted field at p', the nearest point of the cylinder, and d = |p - p'|.",
         formula: "D(cos(ky)·x - sin(ky)·z, y, sin(ky)·x + cos(ky)·z)",
         exactness: Exactness::Lipschitz,
         lipschitz: "sqrt((t + sqrt(t²-4))/2), t = 2 + (kR)², R = the child's radius about y",
@@ -510,8 +510,8 @@ pub static CATALOG: &[OpInfo] = &[
     OpInfo {
         name: "bend",
         kind: Kind::Domain,
-        params: &[Param { name: "k", ty: "float", doc: "radians of bend per unit of x" }],
-        summary: "Bends the shape in the xy plane; bend(0) is the identity. Outside the cylinder of radius R about z the field is continued as for twist.",
+        params: &[Param { name: "k", ty: "float", doc: "bend in radians per unit of x (not degrees)" }],
+        summary: "Bends the shape in the xy plane by k radians (not degrees) per unit of x; bend(0) is the identity. Outside the cylinder of radius R about z the field is continued as for twist.",
         formula: "D(cos(kx)·x - sin(kx)·y, sin(kx)·x + cos(kx)·y, z)",
         exactness: Exactness::Lipschitz,
         lipschitz: "1 + |k|·R, R = the child's radius about z",
