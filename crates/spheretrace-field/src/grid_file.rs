@@ -28,12 +28,16 @@ use std::path::{Path, PathBuf};
 use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 use spheretrace_core::{Aabb, Grid, LipschitzEstimate};
+use spheretrace_files::output;
 
 use crate::error::{io, FieldError, Result};
 use crate::npy::{self, Limits};
 
 /// The value of the sidecar's `format` key.
 pub const FORMAT: &str = "spheretrace-grid";
+
+/// The largest sidecar read, in bytes (one is a few hundred).
+pub const MAX_SIDECAR_BYTES: u64 = 64 * 1024;
 
 /// The JSON sidecar of a grid file.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
@@ -101,9 +105,10 @@ impl Sidecar {
         Aabb::new(self.bounds.min.into(), self.bounds.max.into())
     }
 
-    /// Reads and checks a sidecar file.
+    /// Reads and checks a sidecar file: a regular file of at most
+    /// [`MAX_SIDECAR_BYTES`].
     pub fn read(path: &Path) -> Result<Sidecar> {
-        let text = std::fs::read_to_string(path).map_err(io(path))?;
+        let text = spheretrace_files::input::read_to_string(path, MAX_SIDECAR_BYTES).map_err(io(path))?;
         let bad = |reason: String| FieldError::BadSidecar { path: path.to_path_buf(), reason };
         let s: Sidecar = serde_json::from_str(&text).map_err(|e| bad(e.to_string()))?;
         if s.format != FORMAT {
@@ -117,11 +122,12 @@ impl Sidecar {
 
     /// Writes the sidecar atomically.
     pub fn write(&self, path: &Path) -> Result<()> {
-        let text = serde_json::to_string_pretty(self).expect("sidecar serialises");
-        npy::atomic_write(path, |w| {
-            w.write_all(text.as_bytes())?;
-            w.write_all(b"\n")
-        })
+        output::write_atomic(path, |w| w.write_all(self.to_text().as_bytes())).map_err(io(path))
+    }
+
+    /// The file's text: pretty JSON and a final newline.
+    fn to_text(&self) -> String {
+        serde_json::to_string_pretty(self).expect("sidecar serialises") + "\n"
     }
 }
 
@@ -161,12 +167,17 @@ pub fn grid_from_samples(
     grid.with_lipschitz(l)
 }
 
-/// Writes `grid` to `path` (`.npy`) and its sidecar (`path` + `.json`).
-/// `source` names what it was baked from.
+/// Writes `grid` to `path` (`.npy`) and its sidecar (`path` + `.json`),
+/// both or neither ([`spheretrace_files::output`]). `source` names what it
+/// was baked from.
 pub fn save_grid(path: &Path, grid: &Grid, source: Option<&str>) -> Result<()> {
-    npy::write_npy(path, grid.dims(), grid.samples())?;
     let estimate = LipschitzEstimate { trilinear: grid.lipschitz(), samples: lipschitz_parallel(grid).samples };
-    Sidecar::of(grid, estimate, source).write(&sidecar_path(path))
+    let text = Sidecar::of(grid, estimate, source).to_text();
+    let samples = output::stage(path, |w| npy::write_npy_to(w, &npy::grid_shape(grid.dims()), grid.samples()))
+        .map_err(io(path))?;
+    let sc = sidecar_path(path);
+    let sidecar = output::stage(&sc, |w| w.write_all(text.as_bytes())).map_err(io(&sc))?;
+    output::commit(vec![samples, sidecar]).map_err(|(path, source)| FieldError::Io { path, source })
 }
 
 /// Loads a grid with the default [`Limits`]; see [`load_grid_with`].
@@ -178,12 +189,23 @@ pub fn load_grid(path: &Path, explicit_bounds: Option<Aabb>) -> Result<Grid> {
 /// sidecar is then not needed, and not read), else the sidecar's. The
 /// Lipschitz constant is recomputed from the samples.
 pub fn load_grid_with(path: &Path, explicit_bounds: Option<Aabb>, limits: &Limits) -> Result<Grid> {
+    load_grid_inside(path, explicit_bounds, limits, None)
+}
+
+/// [`load_grid_with`] for a grid that a scene in folder `root` names: the
+/// sidecar, when read, is resolved with [`crate::resolve_asset`] like the
+/// grid itself, so a sidecar that is a symbolic link out of `root` is
+/// refused. With `root` `None`, the sidecar is read wherever it lies.
+pub fn load_grid_inside(path: &Path, explicit_bounds: Option<Aabb>, limits: &Limits, root: Option<&Path>) -> Result<Grid> {
     let (bounds, expect_dims) = match explicit_bounds {
         Some(b) => (b, None),
         None => {
             let sc = sidecar_path(path);
-            if !sc.exists() {
+            if std::fs::symlink_metadata(&sc).is_err() {
                 return Err(FieldError::MissingSidecar { grid: path.to_path_buf(), sidecar: sc });
+            }
+            if let Some(root) = root {
+                crate::resolve_asset(root, &sc, false)?;
             }
             let s = Sidecar::read(&sc)?;
             (s.aabb(), s.resolution.map(|r| (sc, r)))

@@ -37,7 +37,7 @@ mod paths;
 
 pub use bake::{bake, bake_fn, default_bounds, grid_layout, no_progress, BakeOptions, Progress, DEFAULT_PADDING};
 pub use error::{FieldError, Result};
-pub use grid_file::{load_grid, load_grid_with, save_grid, sidecar_path, Sidecar};
-pub use mesh::{load_mesh, mesh_to_grid, Mesh, MeshReport, MeshSdf};
+pub use grid_file::{load_grid, load_grid_inside, load_grid_with, save_grid, sidecar_path, Sidecar};
+pub use mesh::{load_mesh, mesh_to_grid, Mesh, MeshReport, MeshSdf, MAX_MESH_FILE_BYTES};
 pub use npy::{Limits, DEFAULT_MAX_SAMPLES};
 pub use paths::resolve_asset;

@@ -12,8 +12,7 @@
 //! [`read_npy_any`]); the data must be exactly
 //! `nz·ny·nx·itemsize` bytes.
 
-use std::fs::File;
-use std::io::{BufReader, BufWriter, Read, Write};
+use std::io::{BufReader, Read, Write};
 use std::path::Path;
 
 use crate::error::{io, FieldError, Result};
@@ -77,7 +76,9 @@ pub fn read_npy_any(path: &Path, limits: &Limits) -> Result<(Vec<usize>, Vec<f32
 }
 
 fn read(path: &Path, limits: &Limits, rank: Option<usize>) -> Result<(Vec<usize>, Vec<f32>)> {
-    let file = File::open(path).map_err(io(path))?;
+    // A regular file only: its length is then what reading it yields, and
+    // every size below is checked against that length.
+    let file = spheretrace_files::input::open(path).map_err(io(path))?;
     let file_len = file.metadata().map_err(io(path))?.len();
     let mut reader = BufReader::with_capacity(1 << 20, file);
     let header = read_header(path, &mut reader, file_len, limits, rank)?;
@@ -374,44 +375,15 @@ pub fn write_npy_to(w: &mut impl Write, shape: &[usize], data: &[f32]) -> std::i
 }
 
 /// Writes a grid's samples (`dims = [nx, ny, nz]`, `[z][y][x]` order) as
-/// `.npy` of shape `(nz, ny, nx)`, atomically: a temporary file in the same
-/// folder is renamed over `path` once complete.
+/// `.npy` of shape `(nz, ny, nx)`, atomically
+/// ([`spheretrace_files::output::write_atomic`]).
 pub fn write_npy(path: &Path, dims: [usize; 3], data: &[f32]) -> Result<()> {
-    let shape = [dims[2], dims[1], dims[0]];
-    atomic_write(path, |w| write_npy_to(w, &shape, data))
+    spheretrace_files::output::write_atomic(path, |w| write_npy_to(w, &grid_shape(dims), data)).map_err(io(path))
 }
 
-/// Writes a file through a temporary file renamed into place, so a reader
-/// (or a killed writer) never sees half a file.
-pub(crate) fn atomic_write(
-    path: &Path,
-    body: impl FnOnce(&mut BufWriter<&mut File>) -> std::io::Result<()>,
-) -> Result<()> {
-    let dir = match path.parent() {
-        Some(d) if !d.as_os_str().is_empty() => d,
-        _ => Path::new("."),
-    };
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let prefix = format!(".{name}.");
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".tmp");
-    // tempfile creates owner-only files; a grid should get the usual
-    // permissions (0666 minus the umask), as `File::create` would give it.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    let mut tmp = builder.tempfile_in(dir).map_err(io(path))?;
-    {
-        let mut w = BufWriter::with_capacity(1 << 20, tmp.as_file_mut());
-        body(&mut w).map_err(io(path))?;
-        w.flush().map_err(io(path))?;
-    }
-    // Sync before the rename, so a crash cannot leave a renamed empty file.
-    tmp.as_file().sync_all().map_err(io(path))?;
-    tmp.persist(path).map_err(|e| FieldError::Io { path: path.to_path_buf(), source: e.error })?;
-    Ok(())
+/// The `.npy` shape `(nz, ny, nx)` of a grid with `dims = [nx, ny, nz]`.
+pub(crate) fn grid_shape(dims: [usize; 3]) -> [usize; 3] {
+    [dims[2], dims[1], dims[0]]
 }
 
 #[cfg(test)]

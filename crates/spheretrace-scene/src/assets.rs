@@ -11,7 +11,11 @@
 //!   rejected before the file system is touched, so a script cannot even
 //!   probe which files exist elsewhere;
 //! - the resolved path (symbolic links followed) must lie inside the
-//!   folder.
+//!   folder, and so must a grid's sidecar (`NAME.npy.json`);
+//! - only regular files are read, each with a bounded read
+//!   ([`spheretrace_files::input`]): a FIFO or a device named like an
+//!   asset is refused, saying what it is; an OBJ's `mtllib` is never
+//!   opened.
 //!
 //! A scene loaded from a string with no `base_dir` reads no files.
 //!
@@ -151,8 +155,10 @@ impl Assets {
             }
         }
         let aabb = bounds.map(|(min, max)| Aabb::new(min, max));
+        // The sidecar stays inside the folder as the grid does.
+        let root = if self.allow_outside { None } else { self.base_dir.as_deref() };
         let grid = self
-            .timed(|| spheretrace_field::load_grid_with(&key.0, aabb, &self.limits))
+            .timed(|| spheretrace_field::load_grid_inside(&key.0, aabb, &self.limits, root))
             .map_err(|e| field_error("grid", name, e))?;
         let grid = Arc::new(grid);
         self.grids.insert(key, grid.clone());

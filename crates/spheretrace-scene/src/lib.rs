@@ -242,16 +242,17 @@ pub fn load_str(source: &str, name: &str, opts: &LoadOptions) -> Result<Scene, S
 pub fn load_file_detailed(path: &Path, opts: &LoadOptions) -> Result<Loaded, SceneError> {
     let name = path.display().to_string();
     let max = opts.limits.max_source_len;
-    if let Ok(meta) = std::fs::metadata(path) {
-        if max > 0 && meta.len() > max as u64 {
-            return Err(SceneError::new(
-                ErrorKind::Limit,
-                &name,
-                format!("the script is {} bytes, more than the limit of {max}", meta.len()),
-            ));
+    // A bounded read of a regular file: the file's reported length is not
+    // trusted (a device or a pipe reports 0), and a FIFO is refused rather
+    // than waited on.
+    let limit = if max > 0 { max as u64 } else { u64::MAX };
+    let source = spheretrace_files::input::read_to_string(path, limit).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::FileTooLarge {
+            SceneError::new(ErrorKind::Limit, &name, format!("the script has more than the limit of {max} bytes"))
+        } else {
+            SceneError::io(&name, e)
         }
-    }
-    let source = std::fs::read_to_string(path).map_err(|e| SceneError::io(&name, e))?;
+    })?;
     let mut opts = opts.clone();
     if opts.base_dir.is_none() {
         // A bare file name's parent is "", which names no folder.

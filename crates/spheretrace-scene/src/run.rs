@@ -35,6 +35,9 @@ const STACK_SIZE: usize = 256 << 20;
 
 /// Loads `source` on a fresh thread (see the module docs).
 pub(crate) fn load(source: &str, name: &str, opts: &LoadOptions) -> Result<Loaded, SceneError> {
+    // A UTF-8 byte-order mark (some Windows editors write one) is not part
+    // of the script.
+    let source = source.strip_prefix('\u{feff}').unwrap_or(source);
     if opts.limits.max_source_len > 0 && source.len() > opts.limits.max_source_len {
         return Err(SceneError::new(
             ErrorKind::Limit,

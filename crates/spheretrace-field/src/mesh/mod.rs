@@ -159,15 +159,23 @@ fn is_degenerate(v: &[Vec3; 3]) -> bool {
     cross.is_nan() || cross <= 1e-6 * longest2
 }
 
-/// Reads a `.obj` or `.stl` mesh (by extension, case-insensitively) and
-/// cleans it. Errors when the file cannot be read or parsed, or when no
-/// triangle survives cleaning; otherwise the report says what was dropped.
+/// The largest mesh file read, in bytes.
+pub const MAX_MESH_FILE_BYTES: u64 = 1 << 30;
+
+/// Reads a `.obj`, `.stl` or `.ply` mesh (by extension, case-insensitively)
+/// and cleans it. The file must be a regular file of at most
+/// [`MAX_MESH_FILE_BYTES`] (read through [`spheretrace_files::input`]); an
+/// OBJ's material libraries (`mtllib`) are never opened, since only the
+/// geometry is used and a material file could name any file. Errors when
+/// the file cannot be read or parsed, or when no triangle survives
+/// cleaning; otherwise the report says what was dropped.
 pub fn load_mesh(path: &Path) -> Result<(Mesh, MeshReport)> {
     let ext = path.extension().and_then(|e| e.to_str()).map(str::to_ascii_lowercase);
+    let read = |path: &Path| spheretrace_files::input::read(path, MAX_MESH_FILE_BYTES).map_err(io(path));
     let (vertices, faces) = match ext.as_deref() {
-        Some("obj") => read_obj(path)?,
-        Some("stl") => read_stl(path)?,
-        Some("ply") => read_ply(path)?,
+        Some("obj") => read_obj(path, &read(path)?)?,
+        Some("stl") => read_stl(path, &read(path)?)?,
+        Some("ply") => read_ply(path, &read(path)?)?,
         _ => return Err(FieldError::MeshFormat { path: path.to_path_buf() }),
     };
     let (mesh, report) = Mesh::from_indexed(&vertices, &faces);
@@ -177,15 +185,14 @@ pub fn load_mesh(path: &Path) -> Result<(Mesh, MeshReport)> {
     Ok((mesh, report))
 }
 
-fn read_obj(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
-    if !path.exists() {
-        // tobj reports every open failure as one opaque error.
-        std::fs::metadata(path).map_err(io(path))?;
-    }
+fn read_obj(path: &Path, bytes: &[u8]) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
     // Positions are indexed directly (no single_index), so shared vertices
     // stay shared and open edges can be counted.
     let options = tobj::LoadOptions { triangulate: true, single_index: false, ignore_points: true, ignore_lines: true };
-    let (models, _materials) = tobj::load_obj(path, &options)
+    // Materials are not loaded: the loader refuses every `mtllib` without
+    // touching the file system, and tobj keeps the geometry.
+    let no_materials = |_: &Path| Err(tobj::LoadError::OpenFileFailed);
+    let (models, _materials) = tobj::load_obj_buf(&mut std::io::Cursor::new(bytes), &options, no_materials)
         .map_err(|e| FieldError::MeshParse { path: path.to_path_buf(), reason: format!("OBJ: {e}") })?;
     let mut vertices = Vec::new();
     let mut faces = Vec::new();
@@ -204,12 +211,11 @@ fn read_obj(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
 /// element's `x`, `y`, `z` and the `face` element's `vertex_indices` (or
 /// `vertex_index`) lists, fan-triangulated. The parser caps its
 /// preallocation, so a header promising huge counts cannot exhaust memory.
-fn read_ply(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
+fn read_ply(path: &Path, bytes: &[u8]) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
     use ply_rs_bw::parser::Parser;
     use ply_rs_bw::ply::{DefaultElement, Property};
     let bad = |reason: String| FieldError::MeshParse { path: path.to_path_buf(), reason };
-    let file = std::fs::File::open(path).map_err(io(path))?;
-    let mut reader = std::io::BufReader::new(file);
+    let mut reader = std::io::Cursor::new(bytes);
     let ply = Parser::<DefaultElement>::new().read_ply(&mut reader).map_err(|e| bad(format!("PLY: {e}")))?;
     let verts = ply.payload.get("vertex").ok_or_else(|| bad("PLY: no `vertex` element".into()))?;
     let mut vertices = Vec::with_capacity(verts.len());
@@ -224,11 +230,11 @@ fn read_ply(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
     let mut faces = Vec::new();
     if let Some(list) = ply.payload.get("face") {
         for (i, f) in list.iter().enumerate() {
-            let idx = f
+            let list = f
                 .get("vertex_indices")
                 .or_else(|| f.get("vertex_index"))
-                .and_then(Property::to_u32_list)
                 .ok_or_else(|| bad(format!("PLY: face {i} has no `vertex_indices` list")))?;
+            let idx = list.to_u32_list().ok_or_else(|| bad(ply_index_problem(i, list)))?;
             for k in 1..idx.len().saturating_sub(1) {
                 faces.push([idx[0] as usize, idx[k] as usize, idx[k + 1] as usize]);
             }
@@ -237,12 +243,26 @@ fn read_ply(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
     Ok((vertices, faces))
 }
 
-fn read_stl(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
-    let mut file = std::fs::File::open(path).map_err(io(path))?;
-    let len = file.metadata().map_err(io(path))?.len();
-    let mut head = [0u8; 84];
-    let n = std::io::Read::read(&mut file, &mut head).map_err(io(path))?;
-    let ascii = head[..n.min(5)].eq_ignore_ascii_case(b"solid");
+/// Why a face's index list is not a list of vertex numbers: a negative
+/// index, or a list of floats or a scalar.
+fn ply_index_problem(face: usize, list: &ply_rs_bw::ply::Property) -> String {
+    use ply_rs_bw::ply::Property;
+    let negative = match list {
+        Property::ListChar(v) => v.iter().map(|&x| x as i64).find(|&x| x < 0),
+        Property::ListShort(v) => v.iter().map(|&x| x as i64).find(|&x| x < 0),
+        Property::ListInt(v) => v.iter().map(|&x| x as i64).find(|&x| x < 0),
+        _ => None,
+    };
+    match negative {
+        Some(x) => format!("PLY: face {face} has a negative vertex index ({x})"),
+        None => format!("PLY: face {face}'s `vertex_indices` is not a list of integers"),
+    }
+}
+
+fn read_stl(path: &Path, bytes: &[u8]) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
+    let len = bytes.len() as u64;
+    let head = &bytes[..bytes.len().min(84)];
+    let ascii = head[..head.len().min(5)].eq_ignore_ascii_case(b"solid");
     // A binary file's size is fixed by its triangle count; check it here
     // for a clear error (an ASCII file may also start with "solid").
     if !ascii {
@@ -263,8 +283,7 @@ fn read_stl(path: &Path) -> Result<(Vec<Vec3>, Vec<[usize; 3]>)> {
             });
         }
     }
-    std::io::Seek::rewind(&mut file).map_err(io(path))?;
-    let mut reader = std::io::BufReader::new(file);
+    let mut reader = std::io::Cursor::new(bytes);
     let mesh = stl_io::read_stl(&mut reader)
         .map_err(|e| FieldError::MeshParse { path: path.to_path_buf(), reason: format!("STL: {e}") })?;
     let vertices = mesh.vertices.iter().map(|v| Vec3::from_array(v.0)).collect();
