@@ -269,9 +269,7 @@ impl BenchJob {
 
 impl EvalJob {
     fn from_args(args: EvalArgs) -> Result<EvalJob> {
-        if !args.points.is_file() {
-            bail!("--points {}: no such file", args.points.display());
-        }
+        check_input("--points", &args.points)?;
         if args.output.extension().is_none_or(|e| !e.eq_ignore_ascii_case("npy")) {
             bail!("invalid --output {}: eval writes .npy files", args.output.display());
         }
@@ -285,6 +283,17 @@ impl CheckJob {
     fn from_args(args: CheckArgs) -> Result<CheckJob> {
         let scene = load_scene(&args.scene, &args.params.set)?;
         Ok(CheckJob { scene_name: args.scene, scene })
+    }
+}
+
+/// Checks that the input file `path` (given as `what`) can be opened: it
+/// exists and is a regular file, not a FIFO, a device or a folder
+/// ([`spheretrace_files::input::open`], which does not block on a FIFO).
+fn check_input(what: &str, path: &Path) -> Result<()> {
+    match spheretrace_files::input::open(path) {
+        Ok(_) => Ok(()),
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => bail!("{what} {}: no such file", path.display()),
+        Err(e) => bail!("{what} {}: {e}", path.display()),
     }
 }
 
@@ -336,9 +345,7 @@ impl BakeJob {
 impl ImportJob {
     fn from_args(args: ImportArgs) -> Result<ImportJob> {
         let limits = grid_args(&args.grid, &args.output)?;
-        if !args.mesh.is_file() {
-            bail!("mesh {}: no such file", args.mesh.display());
-        }
+        check_input("mesh", &args.mesh)?;
         if !(0.0..=10.0).contains(&args.padding) {
             bail!("invalid --padding {}: must be in 0..=10", args.padding);
         }

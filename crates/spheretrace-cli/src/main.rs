@@ -28,6 +28,7 @@ use crate::lowargs::LowArgs;
 
 fn main() -> ExitCode {
     install_panic_hook();
+    install_signal_cleanup();
     let low = match LowArgs::try_parse() {
         Ok(low) => low,
         Err(err) => return clap_error(err),
@@ -142,6 +143,21 @@ fn clap_error(err: clap::Error) -> ExitCode {
 
 fn is_broken_pipe(err: &anyhow::Error) -> bool {
     err.chain().any(|e| e.downcast_ref::<io::Error>().is_some_and(|e| e.kind() == io::ErrorKind::BrokenPipe))
+}
+
+/// The exit code after SIGINT, SIGTERM or SIGHUP (128 + SIGINT, as shells
+/// report an interrupted command).
+const INTERRUPTED: i32 = 130;
+
+/// On SIGINT, SIGTERM or SIGHUP, the output files being written are
+/// removed before exiting, so an interrupted run leaves no temporaries
+/// (see `spheretrace_files::output`).
+fn install_signal_cleanup() {
+    // Without a handler the signal still ends the process, as before.
+    let _ = ctrlc::set_handler(|| {
+        spheretrace_files::output::remove_live_temporaries();
+        std::process::exit(INTERRUPTED);
+    });
 }
 
 /// A panic is a bug, but it still gets the one-line error format rather

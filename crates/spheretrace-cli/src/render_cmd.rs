@@ -70,12 +70,14 @@ fn render_once(job: &RenderJob, scene: &Scene) -> Result<()> {
     let elapsed = start.elapsed();
     progress.finish();
 
-    // Files are written only now, after the render has completed, and each
-    // one atomically: an interrupted run leaves no partial file.
-    output::write_beauty(&job.output, &frame)?;
+    // Files are written only now, after the render has completed, all or
+    // nothing: each to its temporary, then all renamed into place. A failed
+    // or interrupted run leaves every old file as it was.
+    let mut staged = vec![output::stage_beauty(&job.output, &frame)?];
     for a in &job.aovs {
-        output::write_aov(&a.path, &frame, a.aov)?;
+        staged.push(output::stage_aov(&a.path, &frame, a.aov)?);
     }
+    output::commit(staged)?;
 
     if !job.quiet {
         let o = &job.options;

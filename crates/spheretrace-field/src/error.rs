@@ -25,15 +25,15 @@ pub enum FieldError {
     Truncated { path: PathBuf, what: String },
     #[error("{}: malformed .npy header: {reason}", path.display())]
     BadHeader { path: PathBuf, reason: String },
-    #[error("{}: dtype {descr:?} is not supported; grids are little-endian float32 ('<f4'), or '<f8' converted", path.display())]
+    #[error("{}: dtype {descr:?} is not supported; the arrays read are little-endian float32 ('<f4'), or '<f8' converted", path.display())]
     WrongDtype { path: PathBuf, descr: String },
     #[error("{}: big-endian data ({descr:?}); save the array as little-endian ('<f4'), e.g. `a.astype('<f4')`", path.display())]
     BigEndian { path: PathBuf, descr: String },
-    #[error("{}: Fortran-order array; grids are C order [z][y][x] (save `np.ascontiguousarray(a)`)", path.display())]
+    #[error("{}: Fortran-order array; the arrays read are in C order (save `np.ascontiguousarray(a)`)", path.display())]
     FortranOrder { path: PathBuf },
     #[error("{}: array has rank {rank} (shape {shape:?}); a grid is 3-dimensional, indexed [z][y][x]", path.display())]
     WrongRank { path: PathBuf, rank: usize, shape: Vec<usize> },
-    #[error("{}: shape {shape:?} has {samples} samples, more than the limit of {max} (raise it with the maximum-size option)", path.display())]
+    #[error("{}: shape {shape:?} has {samples} values, more than the limit of {max} (raise it with the maximum-size option)", path.display())]
     TooLarge { path: PathBuf, shape: Vec<usize>, samples: u128, max: usize },
     #[error("{}: header shape {shape:?} needs {expected} bytes of data but the file holds {actual}", path.display())]
     ShapeMismatch { path: PathBuf, shape: Vec<usize>, expected: u64, actual: u64 },

@@ -196,7 +196,12 @@ pub fn load_grid_with(path: &Path, explicit_bounds: Option<Aabb>, limits: &Limit
 /// sidecar, when read, is resolved with [`crate::resolve_asset`] like the
 /// grid itself, so a sidecar that is a symbolic link out of `root` is
 /// refused. With `root` `None`, the sidecar is read wherever it lies.
-pub fn load_grid_inside(path: &Path, explicit_bounds: Option<Aabb>, limits: &Limits, root: Option<&Path>) -> Result<Grid> {
+pub fn load_grid_inside(
+    path: &Path,
+    explicit_bounds: Option<Aabb>,
+    limits: &Limits,
+    root: Option<&Path>,
+) -> Result<Grid> {
     let (bounds, expect_dims) = match explicit_bounds {
         Some(b) => (b, None),
         None => {

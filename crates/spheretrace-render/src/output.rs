@@ -40,14 +40,21 @@
 //!   misses black.
 //! - material: the albedo, sRGB-encoded; misses black.
 //!
-//! Every file is written **atomically**: into a temporary file in the
-//! target's directory, flushed and synced, then renamed over the target.
-//! A failure at any point removes the temporary file and leaves an existing
-//! target untouched ([`write_atomic`]).
+//! Every file is written **atomically** through
+//! [`spheretrace_files::output`]: into a temporary file in the target's
+//! folder, flushed and synced, then renamed over the target, keeping an
+//! existing target's permissions. A failure at any point removes the
+//! temporary file and leaves an existing target untouched
+//! ([`write_atomic`]). The `stage_*` functions stop before the rename, so
+//! that a run with several outputs renames them only once all are written
+//! ([`commit`]): all or nothing.
 
 use std::fs::File;
-use std::io::{self, BufWriter, Write};
+use std::io::{self, BufWriter};
 use std::path::{Path, PathBuf};
+
+use spheretrace_files::output;
+pub use spheretrace_files::output::Staged;
 
 use glam::Vec3;
 
@@ -400,14 +407,19 @@ fn finite_range(values: impl Iterator<Item = f32>) -> (f32, f32) {
 /// Writes the beauty image (the frame's colour) to `path` in the format of
 /// its extension: `.png` 8-bit sRGB, `.exr` / `.npy` linear float32 RGB.
 pub fn write_beauty(path: &Path, frame: &Frame) -> Result<(), OutputError> {
+    commit(vec![stage_beauty(path, frame)?])
+}
+
+/// [`write_beauty`] up to the rename (see [`commit`]).
+pub fn stage_beauty(path: &Path, frame: &Frame) -> Result<Staged, OutputError> {
     match ImageFormat::from_path(path)? {
-        ImageFormat::Png => write_png(path, frame),
+        ImageFormat::Png => stage_png(path, frame),
         format => {
             let (w, h) = check_frame(path, frame, "color", frame.color.len())?;
             let data: Vec<f32> = frame.color.iter().flat_map(|c| c.to_array()).collect();
             match format {
-                ImageFormat::Npy => write_npy(path, w, h, 3, &data),
-                _ => write_exr(path, w, h, &data, &["R", "G", "B"]),
+                ImageFormat::Npy => stage_npy(path, w, h, 3, &data),
+                _ => stage_exr(path, w, h, &data, &["R", "G", "B"]),
             }
         }
     }
@@ -416,14 +428,23 @@ pub fn write_beauty(path: &Path, frame: &Frame) -> Result<(), OutputError> {
 /// Writes the frame's colour, sRGB-encoded, as an 8-bit RGB PNG (whatever
 /// the extension of `path`).
 pub fn write_png(path: &Path, frame: &Frame) -> Result<(), OutputError> {
+    commit(vec![stage_png(path, frame)?])
+}
+
+fn stage_png(path: &Path, frame: &Frame) -> Result<Staged, OutputError> {
     let (w, h) = check_frame(path, frame, "color", frame.color.len())?;
     let rgb: Vec<u8> = frame.color.iter().flat_map(|c| srgb8_rgb(*c)).collect();
-    write_rgb8_png(path, w, h, &rgb)
+    stage_rgb8_png(path, w, h, &rgb)
 }
 
 /// Writes one AOV to `path` in the format of its extension (see the module
 /// docs for the layout of each).
 pub fn write_aov(path: &Path, frame: &Frame, aov: Aov) -> Result<(), OutputError> {
+    commit(vec![stage_aov(path, frame, aov)?])
+}
+
+/// [`write_aov`] up to the rename (see [`commit`]).
+pub fn stage_aov(path: &Path, frame: &Frame, aov: Aov) -> Result<Staged, OutputError> {
     let format = ImageFormat::from_path(path)?;
     let len = match aov {
         Aov::Depth => frame.depth.len(),
@@ -436,17 +457,17 @@ pub fn write_aov(path: &Path, frame: &Frame, aov: Aov) -> Result<(), OutputError
     match format {
         ImageFormat::Png if aov == Aov::Steps => {
             let (w, h, rgb) = visualize_steps_with_bar(frame);
-            write_rgb8_png(path, w as usize, h as usize, &rgb)
+            stage_rgb8_png(path, w as usize, h as usize, &rgb)
         }
-        ImageFormat::Png => write_rgb8_png(path, w, h, &visualize_aov(frame, aov)),
-        ImageFormat::Npy => write_npy(path, w, h, aov.channels(), &frame.aov_f32(aov)),
+        ImageFormat::Png => stage_rgb8_png(path, w, h, &visualize_aov(frame, aov)),
+        ImageFormat::Npy => stage_npy(path, w, h, aov.channels(), &frame.aov_f32(aov)),
         ImageFormat::Exr => {
             let names: &[&str] = match aov {
                 Aov::Depth => &["Z"],
                 Aov::Steps => &["Y"],
                 Aov::Normal | Aov::Position | Aov::Material => &["R", "G", "B"],
             };
-            write_exr(path, w, h, &frame.aov_f32(aov), names)
+            stage_exr(path, w, h, &frame.aov_f32(aov), names)
         }
     }
 }
@@ -470,8 +491,8 @@ fn check_frame(path: &Path, frame: &Frame, what: &'static str, len: usize) -> Re
     Ok((w, h))
 }
 
-fn write_rgb8_png(path: &Path, w: usize, h: usize, rgb: &[u8]) -> Result<(), OutputError> {
-    write_atomic(path, |out| {
+fn stage_rgb8_png(path: &Path, w: usize, h: usize, rgb: &[u8]) -> Result<Staged, OutputError> {
+    stage_file(path, |out| {
         let mut encoder = png::Encoder::new(out, w as u32, h as u32);
         encoder.set_color(png::ColorType::Rgb);
         encoder.set_depth(png::BitDepth::Eight);
@@ -485,9 +506,9 @@ fn write_rgb8_png(path: &Path, w: usize, h: usize, rgb: &[u8]) -> Result<(), Out
 
 /// Writes an H×W (one channel) or H×W×C float32 array, `data` row-major
 /// with interleaved channels.
-fn write_npy(path: &Path, w: usize, h: usize, channels: usize, data: &[f32]) -> Result<(), OutputError> {
+fn stage_npy(path: &Path, w: usize, h: usize, channels: usize, data: &[f32]) -> Result<Staged, OutputError> {
     debug_assert_eq!(data.len(), w * h * channels);
-    write_atomic(path, |out| {
+    stage_file(path, |out| {
         use npyz::WriterBuilder;
         let mut shape = vec![h as u64, w as u64];
         if channels > 1 {
@@ -502,7 +523,7 @@ fn write_npy(path: &Path, w: usize, h: usize, channels: usize, data: &[f32]) -> 
 
 /// Writes one float32 channel per name; `data` is row-major with the
 /// channels interleaved in the order of `names`.
-fn write_exr(path: &Path, w: usize, h: usize, data: &[f32], names: &[&str]) -> Result<(), OutputError> {
+fn stage_exr(path: &Path, w: usize, h: usize, data: &[f32], names: &[&str]) -> Result<Staged, OutputError> {
     use exr::prelude::*;
     let channels = names.len();
     debug_assert_eq!(data.len(), w * h * channels);
@@ -516,7 +537,7 @@ fn write_exr(path: &Path, w: usize, h: usize, data: &[f32], names: &[&str]) -> R
         .collect();
     let layer = Layer::new((w, h), LayerAttributes::default(), Encoding::SMALL_LOSSLESS, AnyChannels::sort(list));
     let image = Image::from_layer(layer);
-    write_atomic(path, |out| {
+    stage_file(path, |out| {
         image.write().to_buffered(out)?;
         Ok(())
     })
@@ -526,7 +547,7 @@ fn write_exr(path: &Path, w: usize, h: usize, data: &[f32], names: &[&str]) -> R
 /// written at `path`: its directory exists and accepts new files, and
 /// `path` is not a directory. Meant to run before a long render.
 pub fn check_writable(path: &Path) -> Result<(), OutputError> {
-    let dir = parent_dir(path);
+    let dir = output::parent_dir(path);
     if !dir.is_dir() {
         return Err(OutputError::NoDirectory { path: path.to_path_buf(), dir: dir.to_path_buf() });
     }
@@ -534,8 +555,9 @@ pub fn check_writable(path: &Path) -> Result<(), OutputError> {
         return Err(OutputError::IsDirectory { path: path.to_path_buf() });
     }
     // The only reliable test of permissions (ACLs, read-only mounts) is to
-    // try; the probe is deleted when dropped.
-    temp_file_for(path).map(drop).map_err(|e| OutputError::Write { path: path.to_path_buf(), source: e.into() })
+    // try; the probe is deleted when dropped. Staging also removes stale
+    // temporaries of `path` left by killed runs.
+    stage_file(path, |_| Ok(())).map(drop)
 }
 
 /// Writes a file atomically: `write` fills a temporary file in the
@@ -547,50 +569,27 @@ pub fn write_atomic<F>(path: &Path, write: F) -> Result<(), OutputError>
 where
     F: FnOnce(&mut BufWriter<&File>) -> Result<(), EncodeError>,
 {
-    let fail = |source: EncodeError| OutputError::Write { path: path.to_path_buf(), source };
-    let dir = parent_dir(path);
+    commit(vec![stage_file(path, write)?])
+}
+
+/// [`write_atomic`] up to the rename: the file is complete in its
+/// temporary, waiting for [`commit`].
+pub fn stage_file<F>(path: &Path, write: F) -> Result<Staged, OutputError>
+where
+    F: FnOnce(&mut BufWriter<&File>) -> Result<(), EncodeError>,
+{
+    let dir = output::parent_dir(path);
     if !dir.is_dir() {
         return Err(OutputError::NoDirectory { path: path.to_path_buf(), dir: dir.to_path_buf() });
     }
-    let temp = temp_file_for(path).map_err(|e| fail(e.into()))?;
-    {
-        let mut out = BufWriter::new(temp.as_file());
-        write(&mut out).map_err(fail)?;
-        out.flush().map_err(|e| fail(e.into()))?;
-    }
-    // Sync before the rename so that a crash cannot leave a renamed but
-    // empty file.
-    temp.as_file().sync_all().map_err(|e| fail(e.into()))?;
-    // On failure the returned PersistError owns the temporary file, and
-    // dropping it deletes the file.
-    temp.persist(path).map_err(|e| fail(e.error.into()))?;
-    Ok(())
+    output::stage(path, write).map_err(|source| OutputError::Write { path: path.to_path_buf(), source })
 }
 
-/// The directory that holds `path` (`.` for a bare file name).
-fn parent_dir(path: &Path) -> &Path {
-    match path.parent() {
-        Some(p) if !p.as_os_str().is_empty() => p,
-        _ => Path::new("."),
-    }
-}
-
-/// A hidden temporary file next to `path`, named after it so that a
-/// leftover (after a crash) is recognisable.
-fn temp_file_for(path: &Path) -> io::Result<tempfile::NamedTempFile> {
-    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
-    let prefix = format!(".{name}.");
-    let mut builder = tempfile::Builder::new();
-    builder.prefix(&prefix).suffix(".tmp");
-    // tempfile creates files readable only by the owner; an output file
-    // should get the usual permissions (0666 minus the umask), as
-    // `File::create` would give it.
-    #[cfg(unix)]
-    {
-        use std::os::unix::fs::PermissionsExt;
-        builder.permissions(std::fs::Permissions::from_mode(0o666));
-    }
-    builder.tempfile_in(parent_dir(path))
+/// Renames staged files over their targets, all of them once all are
+/// written (see [`spheretrace_files::output::commit`]). Dropping staged
+/// files instead removes them and leaves every target as it was.
+pub fn commit(staged: Vec<Staged>) -> Result<(), OutputError> {
+    output::commit(staged).map_err(|(path, e)| OutputError::Write { path, source: e.into() })
 }
 
 #[cfg(test)]
