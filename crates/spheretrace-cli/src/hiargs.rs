@@ -329,6 +329,9 @@ pub fn parse_bounds(spec: &str) -> Result<spheretrace_core::Aabb> {
     if min.cmpge(max).any() {
         bail!("invalid --bounds '{spec}': each minimum must be below its maximum");
     }
+    if !(max - min).is_finite() {
+        bail!("invalid --bounds '{spec}': the box is too large, its extent overflows f32");
+    }
     Ok(spheretrace_core::Aabb::new(min, max))
 }
 

@@ -54,9 +54,12 @@ pub fn padded(bounds: Aabb, padding: f32) -> Aabb {
 }
 
 /// The default bake box of `shape`: its bounding box padded by
-/// [`DEFAULT_PADDING`]. An unbounded shape has none.
+/// [`DEFAULT_PADDING`]. An unbounded or empty shape has none.
 pub fn default_bounds(shape: &Shape) -> Result<Aabb> {
     let b = shape.bounds();
+    if b.is_empty() {
+        return Err(FieldError::EmptyShape);
+    }
     if !b.is_finite() {
         return Err(FieldError::Unbounded { min: b.min, max: b.max });
     }
@@ -76,6 +79,9 @@ pub fn grid_layout(bounds: Aabb, resolution: usize) -> Result<(Aabb, [usize; 3])
         return Err(FieldError::Unbounded { min: bounds.min, max: bounds.max });
     }
     let size = bounds.size();
+    if !size.is_finite() {
+        return Err(FieldError::BoundsTooLarge { min: bounds.min, max: bounds.max });
+    }
     let longest = size.max_element();
     if longest.is_nan() || longest <= 0.0 {
         return Err(FieldError::BadGrid(spheretrace_core::GridError::BadBounds { min: bounds.min, max: bounds.max }));

@@ -51,10 +51,16 @@ pub enum FieldError {
         #[source]
         source: GridError,
     },
-    #[error("bad grid: {0}")]
+    // Transparent: the GridError says what is wrong, and an error chain
+    // would otherwise print it twice (as the message and as the source).
+    #[error(transparent)]
     BadGrid(#[from] GridError),
     #[error("cannot bake an unbounded shape without explicit bounds (its bounding box is {min} .. {max})")]
     Unbounded { min: glam::Vec3, max: glam::Vec3 },
+    #[error("bounds {min} .. {max} are too large: their extent overflows f32")]
+    BoundsTooLarge { min: glam::Vec3, max: glam::Vec3 },
+    #[error("cannot bake an empty shape without explicit bounds: it has no solid to sample")]
+    EmptyShape,
     #[error("resolution {resolution} is too small: a grid needs at least 2 samples per axis")]
     BadResolution { resolution: usize },
     #[error("a {dims:?} grid has more samples than the limit of {max} (raise it with the maximum-size option)")]

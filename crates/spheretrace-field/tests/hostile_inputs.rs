@@ -34,3 +34,17 @@ fn an_oversized_sidecar_is_refused_unread() {
     assert!(matches!(e, FieldError::Io { .. }), "{e}");
     assert!(e.to_string().contains("g.npy.json: the file is larger than the limit of 65536 bytes"), "{e}");
 }
+
+#[test]
+fn bounds_whose_extent_overflows_are_refused_once() {
+    use glam::Vec3;
+    let b = spheretrace_core::Aabb::new(Vec3::splat(-3e38), Vec3::splat(3e38));
+    let e = spheretrace_field::grid_layout(b, 8).unwrap_err();
+    assert!(matches!(e, FieldError::BoundsTooLarge { .. }), "{e}");
+    // A grid error is the whole message, not repeated as its own source.
+    let e = FieldError::from(spheretrace_core::GridError::BadBounds { min: Vec3::ONE, max: Vec3::ZERO });
+    let source = std::error::Error::source(&e).map(|s| s.to_string());
+    assert!(source.is_none_or(|s| !e.to_string().contains(&s)), "{e}");
+    let empty = spheretrace_core::sphere(1.0) & spheretrace_core::sphere(1.0).translate(10.0, 0.0, 0.0);
+    assert!(matches!(spheretrace_field::default_bounds(&empty), Err(FieldError::EmptyShape)));
+}

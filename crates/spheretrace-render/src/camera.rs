@@ -33,6 +33,16 @@ impl Ray {
     }
 }
 
+/// The unit direction from `from` to `to`, or `None` when they coincide or
+/// their difference is not finite. The difference is scaled by its largest
+/// component before normalising, so far points (an eye at 1e30) do not
+/// overflow the squared length.
+pub fn direction(from: Vec3, to: Vec3) -> Option<Vec3> {
+    let d = to - from;
+    let s = d.abs().max_element();
+    (d.is_finite() && s > 0.0).then(|| (d / s).normalize())
+}
+
 /// Why a [`Camera`] cannot produce rays.
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum CameraError {
@@ -71,7 +81,7 @@ impl RayGenerator {
         if width == 0 || height == 0 {
             return Err(CameraError::BadSize(width, height));
         }
-        let forward = (camera.target - camera.eye).try_normalize().ok_or(CameraError::NoDirection)?;
+        let forward = direction(camera.eye, camera.target).ok_or(CameraError::NoDirection)?;
         if !camera.eye.is_finite() {
             return Err(CameraError::NoDirection);
         }

@@ -41,6 +41,19 @@ pub struct CheckReport {
     pub warnings: Vec<Warning>,
 }
 
+/// The distance from `p` to the box `b`, as `Aabb::distance` but scaled by
+/// the largest component first, so that a box 1e30 away is 1e30 away, not
+/// an overflowed infinity.
+fn far_distance(b: &spheretrace_core::Aabb, p: glam::Vec3) -> f32 {
+    let d = (b.min - p).max(p - b.max).max(glam::Vec3::ZERO);
+    let s = d.max_element();
+    if s > 0.0 && s.is_finite() {
+        s * (d / s).length()
+    } else {
+        s
+    }
+}
+
 /// Walks the scene's tree and reports its size, bounds, Lipschitz bound
 /// and exactness, with warnings about what makes stepping slower or the
 /// field less than a distance bound.
@@ -83,7 +96,7 @@ pub fn check(scene: &Scene) -> CheckReport {
             "",
             format!(
                 "the scene is {} away from the camera, beyond max_distance = {}",
-                num(bounds.distance(eye)),
+                num(far_distance(&bounds, eye)),
                 num(scene.settings.max_distance)
             ),
         );

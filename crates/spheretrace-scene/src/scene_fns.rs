@@ -119,10 +119,14 @@ fn camera(m: &Map) -> Result<Camera, HostError> {
     let target = r.vec3("target")?.unwrap_or(d.target);
     let up = r.vec3("up")?.unwrap_or(d.up);
     let forward = target - eye;
-    if forward.length() < 1e-6 {
+    if !forward.is_finite() {
+        return Err(HostError::value("camera: `eye` and `target` are too far apart: target - eye overflows f32"));
+    }
+    if forward.abs().max_element() < 1e-6 {
         return Err(HostError::value("camera: `eye` and `target` must differ"));
     }
-    if forward.normalize().cross(up).length() < 1e-6 {
+    let forward = spheretrace_render::camera::direction(eye, target).expect("finite and nonzero");
+    if forward.cross(up).length() < 1e-6 {
         return Err(r.err("up", "must not be zero or parallel to the view direction (target - eye)"));
     }
     let fov = r.float("fov")?;

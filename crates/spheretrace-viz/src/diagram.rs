@@ -233,10 +233,16 @@ fn draw_trace(fig: &mut Figure, map: &Mapping, plane: &Plane, tr: &Trace, font: 
     let end = last.unwrap_or(tr.ray.origin);
     fig.plot_item("ray", Shape2::Polyline { points: vec![origin, px(end)], pen: Pen::solid(INK, 1.4) });
     if tr.outcome == Outcome::Miss {
-        // On past the last step, to the edge of the view.
-        let far = tr.ray.at(tr.steps.last().map_or(tr.t_start, |s| s.t) + 2.0 * map.view.size().length());
-        let pen = Pen { color: INK, width: 1.2, dash: Some((5.0, 4.0)) };
-        fig.plot_item("ray", Shape2::Polyline { points: vec![px(end), px(far)], pen });
+        // On past the last step, beyond the edge of the plot. Drawn in
+        // pixels along the ray's direction in the plane, so that a ray far
+        // out (1e30) does not overflow to an infinite, NaN end point.
+        let d = Vec2::new(tr.ray.dir.dot(plane.u), -tr.ray.dir.dot(plane.v));
+        let reach = 2.0 * (map.plot[2] + map.plot[3]);
+        let from = px(end);
+        if let Some(d) = d.try_normalize().filter(|_| from.is_finite()) {
+            let pen = Pen { color: INK, width: 1.2, dash: Some((5.0, 4.0)) };
+            fig.plot_item("ray", Shape2::Polyline { points: vec![from, from + reach * d], pen });
+        }
     }
     let circle_pen = Pen::solid(CIRCLE, 1.3);
     for (k, s) in tr.steps.iter().enumerate() {
@@ -297,6 +303,20 @@ fn draw_trace(fig: &mut Figure, map: &Mapping, plane: &Plane, tr: &Trace, font: 
     item.data.push(("steps", n.to_string()));
 }
 
+/// The multiples of `step` in `lo..=hi`, at most a hundred; none when
+/// f32 cannot tell neighbouring ticks apart (a view 1e20 away, a few units
+/// wide) or the numbers are not finite.
+fn ticks(lo: f32, hi: f32, step: f32) -> Vec<f32> {
+    const MAX_TICKS: usize = 100;
+    let first = (f64::from(lo) / f64::from(step)).ceil();
+    let count = (f64::from(hi) / f64::from(step)).floor() - first + 1.0;
+    let distinct = first.abs() < f64::from(1u32 << 24);
+    if !(step > 0.0 && first.is_finite() && count.is_finite() && distinct) || count > MAX_TICKS as f64 {
+        return Vec::new();
+    }
+    (0..count.max(0.0) as usize).map(|i| ((first + i as f64) * f64::from(step)) as f32).collect()
+}
+
 fn draw_axes(fig: &mut Figure, map: &Mapping, plane: &Plane, font: f32) {
     let [x0, y0, pw, ph] = map.plot;
     fig.item("axis", Shape2::Rect { rect: map.plot, fill: None, pen: Some(Pen::solid(INK, 1.0)) });
@@ -306,9 +326,7 @@ fn draw_axes(fig: &mut Figure, map: &Mapping, plane: &Plane, font: f32) {
         fig.item("tick", Shape2::Polyline { points: vec![a, b], pen: Pen::solid(INK, 1.0) });
     };
     let (u_name, v_name) = plane.axis_names();
-    let mut k = (map.view.min.x / step).ceil() as i64;
-    while (k as f32) * step <= map.view.max.x {
-        let u = k as f32 * step;
+    for u in ticks(map.view.min.x, map.view.max.x, step) {
         let x = map.px(Vec2::new(u, 0.0)).x;
         tick(fig, Vec2::new(x, y0 + ph), Vec2::new(x, y0 + ph + 4.0));
         let at = Vec2::new(x, y0 + ph + 7.0 + font);
@@ -316,11 +334,8 @@ fn draw_axes(fig: &mut Figure, map: &Mapping, plane: &Plane, font: f32) {
             "tick",
             Shape2::Text { at, text: tick_label(u, step), size: font, color: INK, anchor: Anchor::Middle, halo: None },
         );
-        k += 1;
     }
-    let mut k = (map.view.min.y / step).ceil() as i64;
-    while (k as f32) * step <= map.view.max.y {
-        let v = k as f32 * step;
+    for v in ticks(map.view.min.y, map.view.max.y, step) {
         let y = map.px(Vec2::new(0.0, v)).y;
         tick(fig, Vec2::new(x0 - 4.0, y), Vec2::new(x0, y));
         let at = Vec2::new(x0 - 7.0, y + 0.5 * font);
@@ -328,7 +343,6 @@ fn draw_axes(fig: &mut Figure, map: &Mapping, plane: &Plane, font: f32) {
             "tick",
             Shape2::Text { at, text: tick_label(v, step), size: font, color: INK, anchor: Anchor::End, halo: None },
         );
-        k += 1;
     }
     let at = Vec2::new(x0 + pw, y0 + ph + 2.2 * font + 4.0);
     fig.item(

@@ -41,8 +41,8 @@ enum PlaneSpec {
     Points([Vec3; 3]),
 }
 
-/// The smallest `|(p2 − p1) × (p3 − p1)|` relative to the squared length
-/// of the longer side for three points to span a plane.
+/// The smallest sine of the angle at `p1` between `p2 − p1` and `p3 − p1`
+/// for three points to span a plane.
 const COLLINEAR_TOLERANCE: f32 = 1e-6;
 
 impl Plane {
@@ -62,13 +62,17 @@ impl Plane {
     /// The plane through three points (module docs); `None` if they are
     /// (nearly) collinear or not finite.
     pub fn through_points(p1: Vec3, p2: Vec3, p3: Vec3) -> Option<Plane> {
-        let (a, b) = (p2 - p1, p3 - p1);
-        let n = a.cross(b);
-        let scale = a.length_squared().max(b.length_squared());
-        if !n.is_finite() || scale == 0.0 || n.length() <= COLLINEAR_TOLERANCE * scale {
+        // Unit sides, each scaled by its largest component first so that no
+        // square overflows: far points (1e20) are judged like near ones.
+        let unit = |d: Vec3| {
+            let s = d.abs().max_element();
+            (d.is_finite() && s > 0.0).then(|| (d / s).normalize())
+        };
+        let (u, b) = (unit(p2 - p1)?, unit(p3 - p1)?);
+        let n = u.cross(b);
+        if n.length() <= COLLINEAR_TOLERANCE {
             return None;
         }
-        let u = a.normalize();
         let normal = n.normalize();
         let v = normal.cross(u);
         Some(Plane { origin: p1, u, v, normal, spec: PlaneSpec::Points([p1, p2, p3]) })
@@ -144,6 +148,9 @@ impl FromStr for Plane {
         let mut p = [Vec3::ZERO; 3];
         for (i, part) in parts.iter().enumerate() {
             p[i] = parse_vec3(part).map_err(|e| bad(format!("point {}: {e}", i + 1)))?;
+        }
+        if !((p[1] - p[0]).is_finite() && (p[2] - p[0]).is_finite()) {
+            return Err(bad("the points are too far apart: their differences overflow f32".to_string()));
         }
         Plane::through_points(p[0], p[1], p[2])
             .ok_or_else(|| bad("the three points are collinear (or coincide), so they span no plane".to_string()))
@@ -223,6 +230,10 @@ mod tests {
         assert!(err("zero").contains("neither AXIS=C nor three points"));
         assert!(err("0,0,0;1,0,0").contains("2 points given"));
         assert!(err("0,0,0;1,0;0,1,0").contains("point 2"));
+        // Far points that are not collinear span a plane.
+        assert!(Plane::from_str("1e20,0,0;0,1e20,0;0,0,1e20").is_ok());
+        assert!(Plane::from_str("1e30,1e30,0;1e30,2e30,0;2e30,1e30,1").is_ok());
+        assert!(err("-3e38,0,0;3e38,0,0;0,1,0").contains("too far apart"));
         let e = err("0,0,0;1,1,1;2,2,2");
         assert!(e.contains("collinear"), "{e}");
         assert!(e.starts_with("invalid plane '0,0,0;1,1,1;2,2,2'"), "{e}");
