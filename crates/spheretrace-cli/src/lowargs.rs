@@ -34,9 +34,10 @@ pub enum Command {
         long_about = "Render a scene to an image file, and optionally AOVs (arbitrary output \
             variables) to files of their own.\n\n\
             Every option is checked before rendering starts. Files are written only once the \
-            render has finished, each atomically (to a temporary file in the same directory, \
-            then renamed), so an interrupted or failed run never leaves a partial file and \
-            never damages an existing one.",
+            render has finished, all or nothing: each to a temporary file in the same directory \
+            (.NAME.spheretrace-tmp.PID), then all renamed once all are complete. A failed or \
+            interrupted run (SIGINT, SIGTERM) leaves no partial file and keeps every existing \
+            one; an overwritten file keeps its permissions.",
         after_long_help = "Output formats (chosen by the file extension):\n  \
             .png  beauty: 8-bit sRGB; AOV: a visualisation (depth: grey, near = white, far = \
             dark, miss = black; normal: 0.5+0.5n; steps: viridis heat map scaled to the \
