@@ -125,8 +125,8 @@ fn camera(m: &Map) -> Result<Camera, HostError> {
     if forward.abs().max_element() < 1e-6 {
         return Err(HostError::value("camera: `eye` and `target` must differ"));
     }
-    let forward = spheretrace_render::camera::direction(eye, target).expect("finite and nonzero");
-    if forward.cross(up).length() < 1e-6 {
+    let dir = spheretrace_render::camera::direction(eye, target).expect("finite and nonzero");
+    if dir.cross(up).length() < 1e-6 {
         return Err(r.err("up", "must not be zero or parallel to the view direction (target - eye)"));
     }
     let fov = r.float("fov")?;
