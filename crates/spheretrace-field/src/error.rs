@@ -25,15 +25,15 @@ pub enum FieldError {
     Truncated { path: PathBuf, what: String },
     #[error("{}: malformed .npy header: {reason}", path.display())]
     BadHeader { path: PathBuf, reason: String },
-    #[error("{}: dtype {descr:?} is not supported; grids are little-endian float32 ('<f4'), or '<f8' converted", path.display())]
+    #[error("{}: dtype {descr:?} is not supported; the arrays read are little-endian float32 ('<f4'), or '<f8' converted", path.display())]
     WrongDtype { path: PathBuf, descr: String },
     #[error("{}: big-endian data ({descr:?}); save the array as little-endian ('<f4'), e.g. `a.astype('<f4')`", path.display())]
     BigEndian { path: PathBuf, descr: String },
-    #[error("{}: Fortran-order array; grids are C order [z][y][x] (save `np.ascontiguousarray(a)`)", path.display())]
+    #[error("{}: Fortran-order array; the arrays read are in C order (save `np.ascontiguousarray(a)`)", path.display())]
     FortranOrder { path: PathBuf },
     #[error("{}: array has rank {rank} (shape {shape:?}); a grid is 3-dimensional, indexed [z][y][x]", path.display())]
     WrongRank { path: PathBuf, rank: usize, shape: Vec<usize> },
-    #[error("{}: shape {shape:?} has {samples} samples, more than the limit of {max} (raise the limit with --max-grid-samples)", path.display())]
+    #[error("{}: shape {shape:?} has {samples} values, more than the limit of {max} (raise the limit with --max-grid-samples)", path.display())]
     TooLarge { path: PathBuf, shape: Vec<usize>, samples: u128, max: usize },
     #[error("{}: header shape {shape:?} needs {expected} bytes of data but the file holds {actual}", path.display())]
     ShapeMismatch { path: PathBuf, shape: Vec<usize>, expected: u64, actual: u64 },
@@ -51,10 +51,16 @@ pub enum FieldError {
         #[source]
         source: GridError,
     },
-    #[error("bad grid: {0}")]
+    // Transparent: the GridError says what is wrong, and an error chain
+    // would otherwise print it twice (as the message and as the source).
+    #[error(transparent)]
     BadGrid(#[from] GridError),
     #[error("cannot bake an unbounded shape without explicit bounds (its bounding box is {min} .. {max}); give the box to sample with --bounds XMIN,YMIN,ZMIN,XMAX,YMAX,ZMAX")]
     Unbounded { min: glam::Vec3, max: glam::Vec3 },
+    #[error("bounds {min} .. {max} are too large: their extent overflows f32")]
+    BoundsTooLarge { min: glam::Vec3, max: glam::Vec3 },
+    #[error("cannot bake an empty shape without explicit bounds: it has no solid to sample")]
+    EmptyShape,
     #[error("resolution {resolution} is too small: a grid needs at least 2 samples per axis")]
     BadResolution { resolution: usize },
     #[error("a {dims:?} grid has more samples than the limit of {max} (raise the limit with --max-grid-samples)")]
