@@ -124,6 +124,11 @@ pub struct PreparedField {
     /// Compiled programs: one per child, or one for the whole shape when
     /// there are no children to cull.
     pub(crate) programs: Option<Programs>,
+    /// Every value is divided by 1 ([`PreparedField::inv_l_of`] is 1
+    /// whatever decides it), so drivers may skip looking it up.
+    pub(crate) unit_l: bool,
+    /// [`PreparedField::step_scale`].
+    step_scale: u32,
 }
 
 #[derive(Clone, Debug)]
@@ -246,6 +251,15 @@ fn translated_primitive(shape: &Shape) -> Option<(Vec3, Primitive)> {
     }
 }
 
+/// Most [`PreparedField::step_scale`].
+const MAX_STEP_SCALE: u32 = 16;
+
+/// `⌈L⌉` for the largest `L = 1/inv_l` of a field, at most
+/// [`MAX_STEP_SCALE`].
+fn step_scale(inv_l: f32) -> u32 {
+    (1.0 / inv_l).ceil().clamp(1.0, MAX_STEP_SCALE as f32) as u32
+}
+
 fn inverse(l: f32) -> f32 {
     if l.is_finite() && l > 0.0 {
         1.0 / l
@@ -302,9 +316,14 @@ impl PreparedField {
                 })
             },
         );
+        let inv_lipschitz = inverse(shape.lipschitz());
+        let unit_l =
+            if children.is_empty() { inv_lipschitz == 1.0 } else { children.iter().all(|c| c.inv_lipschitz == 1.0) };
+        let least = children.iter().map(|c| c.inv_lipschitz).fold(inv_lipschitz, f32::min);
         PreparedField {
+            step_scale: step_scale(least),
             shape: shape.clone(),
-            inv_lipschitz: inverse(shape.lipschitz()),
+            inv_lipschitz,
             bounds: shape.bounds(),
             children,
             boxes,
@@ -312,6 +331,7 @@ impl PreparedField {
             bvh,
             root_materials,
             programs,
+            unit_l,
         }
     }
 
@@ -319,9 +339,12 @@ impl PreparedField {
     /// every step evaluates the whole shape (its reference tree, or one
     /// program for it when `compile`).
     pub fn unpruned(shape: &Shape, compile: bool) -> PreparedField {
+        let inv_lipschitz = inverse(shape.lipschitz());
         PreparedField {
+            unit_l: inv_lipschitz == 1.0,
+            step_scale: step_scale(inv_lipschitz),
             shape: shape.clone(),
-            inv_lipschitz: inverse(shape.lipschitz()),
+            inv_lipschitz,
             bounds: shape.bounds(),
             children: Vec::new(),
             boxes: Vec::new(),
@@ -344,6 +367,34 @@ impl PreparedField {
     /// Whether programs were compiled.
     pub fn is_compiled(&self) -> bool {
         self.programs.is_some()
+    }
+
+    /// The factor on step limits: `⌈L⌉` of the field's largest Lipschitz
+    /// bound (at most 16). Steps of `D/L` are `L` times shorter than those
+    /// of the same shape with an exact field, so a ray takes about `L`
+    /// times as many to cross the same space; limits counted in steps of
+    /// an exact field keep grazing and shadow rays from giving up short of
+    /// what they would reach with `L = 1`.
+    pub fn step_scale(&self) -> u32 {
+        self.step_scale
+    }
+
+    /// The `1/L` that divided a value of [`Field::distance`] whose deciding
+    /// child is `winner` (`u32::MAX`: none): that child's own, or the whole
+    /// shape's when the root is not culled. Multiplying the value back by
+    /// `L` gives the field's own value `D` there, which is what shading
+    /// compares with distances (ε, the shadow threshold, penumbrae, ambient
+    /// occlusion): the marcher steps by `D/L`, a safe step, but the shape
+    /// it sees must not depend on how large a bound `L` is.
+    #[inline(always)]
+    pub(crate) fn inv_l_of(&self, winner: u32) -> f32 {
+        if self.children.is_empty() {
+            self.inv_lipschitz
+        } else if winner == u32::MAX {
+            1.0
+        } else {
+            self.children[winner as usize].inv_lipschitz
+        }
     }
 
     /// `D_i(p) / L_i` of child `i` by the reference evaluator or its
@@ -422,6 +473,8 @@ pub struct Field<'a> {
     restricted: bool,
     /// The child that decided the last culled distance.
     winner: u32,
+    /// The `1/L` that divided the last distance.
+    inv_l: f32,
     evaluations: u64,
 }
 
@@ -441,6 +494,7 @@ impl<'a> Field<'a> {
     fn build(data: Cow<'a, PreparedField>) -> Field<'a> {
         let n = data.children.len();
         Field {
+            inv_l: data.inv_lipschitz,
             culling: n > 0,
             data,
             evaluator: Evaluator::new(),
@@ -453,6 +507,11 @@ impl<'a> Field<'a> {
 
     pub fn shape(&self) -> &Shape {
         &self.data.shape
+    }
+
+    /// [`PreparedField::step_scale`].
+    pub fn step_scale(&self) -> u32 {
+        self.data.step_scale
     }
 
     /// The shape's bounding box.
@@ -481,6 +540,7 @@ impl<'a> Field<'a> {
                 let ev = &mut self.evaluator;
                 let (best, winner) = bvh.nearest(&data.boxes, q, |i| data.child_distance(ev, i as usize, p));
                 self.winner = winner;
+                self.inv_l = data.inv_l_of(winner);
                 return best;
             }
         }
@@ -508,7 +568,25 @@ impl<'a> Field<'a> {
             }
         }
         self.winner = winner;
+        self.inv_l = data.inv_l_of(winner);
         best
+    }
+
+    /// The `1/L` that divided the last value of [`Field::distance`]
+    /// ([`PreparedField::inv_l_of`]): that value over this is the field's
+    /// own value `D`.
+    #[inline(always)]
+    pub fn last_inv_lipschitz(&self) -> f32 {
+        self.inv_l
+    }
+
+    /// The field's own value `D` at `p` (the deciding child's, culled as
+    /// [`Field::distance`]): [`Field::distance`] times `L`. Not a safe
+    /// step; what shading compares with distances.
+    #[inline]
+    pub fn value(&mut self, p: Vec3) -> f32 {
+        let h = self.distance(p);
+        h / self.inv_l
     }
 
     /// Restricts [`Field::distance`] to the children of the root union
@@ -943,6 +1021,18 @@ impl March {
         self.outcome == Outcome::Hit
     }
 
+    /// This march, with a hit refined beyond `max_distance` turned into a
+    /// miss there: no hit lies past the limit, whatever the refinement
+    /// found after an ε test short of it.
+    #[inline]
+    pub fn within(self, max_distance: f32) -> March {
+        if self.is_hit() && self.t.partial_cmp(&max_distance).is_none_or(|o| o.is_gt()) {
+            March { outcome: Outcome::Miss, t: f32::INFINITY, winner: u32::MAX, ..self }
+        } else {
+            self
+        }
+    }
+
     /// A ray that misses the shape's box.
     pub const MISS: March =
         March { outcome: Outcome::Miss, t: f32::INFINITY, steps: 0, started_inside: false, winner: u32::MAX };
@@ -962,12 +1052,16 @@ pub fn march(field: &mut Field<'_>, ray: &Ray, params: &MarchParams) -> March {
         return March::MISS;
     }
     let (mut tracer, mut next) = Tracer::start(box_in, t_start, t_end);
-    let mut m = loop {
+    let m = loop {
         match next {
-            Next::Eval(t) => next = tracer.feed(field.distance(ray.at(t)), params),
+            Next::Eval(t) => {
+                let d = field.distance(ray.at(t));
+                next = tracer.feed(d, field.last_inv_lipschitz(), params);
+            }
             Next::Done(m) => break m,
         }
     };
+    let mut m = m.within(params.max_distance);
     if m.is_hit() && field.culling {
         field.distance(ray.at(m.t));
         m.winner = field.winner;
@@ -1007,6 +1101,9 @@ pub struct Tracer {
     started_inside: bool,
     /// The end of the segment has been sampled.
     at_end: bool,
+    /// `1/L` of the part of the field that decided the value last fed
+    /// ([`Field::last_inv_lipschitz`]): ε is compared with `D`, not `D/L`.
+    inv_l: f32,
     phase: Phase,
 }
 
@@ -1191,6 +1288,7 @@ impl Tracer {
             steps: 1,
             started_inside: false,
             at_end: false,
+            inv_l: 1.0,
             phase: Phase::First { box_in },
         };
         (tracer, Next::Eval(t_start))
@@ -1200,9 +1298,16 @@ impl Tracer {
         Next::Done(March { outcome, t, steps: self.steps, started_inside: self.started_inside, winner: u32::MAX })
     }
 
-    /// Takes the value `d = D/L` at the `t` last asked for.
+    /// Takes the value `d = D/L` at the `t` last asked for, where `inv_l`
+    /// is the `1/L` that divided it ([`Field::last_inv_lipschitz`]).
+    ///
+    /// The steps are `D/L`, which never cross a surface; the tests against
+    /// ε are made on `D` itself (`D/L < ε/L`), so that where the field's
+    /// value is a distance the hits and silhouettes do not depend on how
+    /// large a Lipschitz bound it was given.
     #[inline(always)]
-    pub fn feed(&mut self, d: f32, params: &MarchParams) -> Next {
+    pub fn feed(&mut self, d: f32, inv_l: f32, params: &MarchParams) -> Next {
+        self.inv_l = inv_l;
         match self.phase {
             Phase::First { box_in } => {
                 self.d = d;
@@ -1235,7 +1340,7 @@ impl Tracer {
                 self.outside(false, params)
             }
             Phase::Closest(ref mut c) => {
-                let eps = params.epsilon_at(c.x);
+                let eps = params.epsilon_at(c.x) * inv_l;
                 if d < eps {
                     // The ray passes within ε of the surface here.
                     let x = c.x;
@@ -1243,13 +1348,13 @@ impl Tracer {
                     self.prev = (f32::NAN, f32::NAN);
                     return self.refine();
                 }
-                match c.feed(d, params.epsilon_at(c.c.0)) {
+                match c.feed(d, params.epsilon_at(c.c.0) * inv_l) {
                     Some(x) => Next::Eval(x),
                     None => {
                         // No closer than ε: march on from where we were.
                         (self.t, self.d) = c.resume;
                         self.phase = Phase::Outside;
-                        self.advance(params.epsilon_at(self.t), params)
+                        self.advance(self.eps(params, self.t), params)
                     }
                 }
             }
@@ -1258,6 +1363,12 @@ impl Tracer {
                 Step::Done(t) => self.done(Outcome::Hit, t),
             },
         }
+    }
+
+    /// ε at `t` in the units of the values fed: `ε·(1/L)`.
+    #[inline(always)]
+    fn eps(&self, params: &MarchParams, t: f32) -> f32 {
+        params.epsilon_at(t) * self.inv_l
     }
 
     /// Inside, |D|/L is still a lower bound of the distance to the exit
@@ -1311,7 +1422,7 @@ impl Tracer {
             self.phase = Phase::Rejected;
             return Next::Eval(self.t);
         }
-        let eps = params.epsilon_at(t);
+        let eps = self.eps(params, t);
         if d < eps {
             return self.refine();
         }
@@ -1329,7 +1440,7 @@ impl Tracer {
             }
             let a = if self.pp.0.is_finite() { self.pp } else { self.prev };
             let c = Closest { a, b: self.prev, c: (t, d), x: f32::NAN, iter: 0, resume: (t, d) };
-            if c.lower_bound() < params.epsilon_at(t) {
+            if c.lower_bound() < eps {
                 let mut c = c;
                 if let Some(x) = c.next() {
                     self.phase = Phase::Closest(c);
@@ -1364,7 +1475,7 @@ impl Tracer {
             // Leaving the segment while the field may still fall below ε
             // before its end: look at the end once, so that a closest
             // approach there is seen like one anywhere else.
-            if !self.at_end && self.t_end > t && d - (self.t_end - t) < params.epsilon_at(self.t_end) {
+            if !self.at_end && self.t_end > t && d - (self.t_end - t) < self.eps(params, self.t_end) {
                 self.at_end = true;
                 self.t = self.t_end;
                 self.step = self.t_end - t;
@@ -1941,7 +2052,7 @@ mod tests {
                 _ => rng.f(0.0, 0.05),
             };
             tracer.set_plain(&s);
-            let next = tracer.feed(d, &p);
+            let next = tracer.feed(d, 1.0, &p);
             let refines = plain_refines(&s, d, p.epsilon_at(s.t));
             assert_eq!(
                 refines,
@@ -1963,7 +2074,7 @@ mod tests {
                     (Step::Eval(a), Next::Eval(b)) => {
                         assert_eq!(a.to_bits(), b.to_bits());
                         step = r.feed(f(a));
-                        next = tracer.feed(f(b), &p);
+                        next = tracer.feed(f(b), 1.0, &p);
                     }
                     (Step::Done(t), Next::Done(m)) => {
                         assert!(m.is_hit() && m.t.to_bits() == t.to_bits() && m.steps == s.steps, "{m:?} vs {t}");

@@ -478,7 +478,7 @@ fn normals_lanes(g: &NormalLanes, delta: f32, out: &mut [Vec3]) {
 
 impl PacketTracer<'_> {
     /// The unrestricted field at `points`, eight at a time: the values of
-    /// [`Field::distance`] bit for bit (every child, in child order, by the
+    /// [`Field::value`] bit for bit (every child, in child order, by the
     /// same culling rule). Replaces `out`. Returns `false`, leaving `out`
     /// empty, for a field searched through its hierarchy, whose order this
     /// does not follow.
@@ -516,7 +516,12 @@ fn eval_points_impl(pt: &mut PacketTracer<'_>, points: &[Vec3], out: &mut Vec<f3
             (p[0][l], p[1][l], p[2][l]) = (q.x, q.y, q.z);
         }
         pt.evaluations += chunk.len() as u64;
-        let (d, _) = eval_packet(pt, &p);
+        let (mut d, winners) = eval_packet(pt, &p);
+        if let Some(inv_l) = inv_l_lanes(data, &winners) {
+            for l in 0..LANES {
+                d[l] /= inv_l[l];
+            }
+        }
         out.extend_from_slice(&d[..chunk.len()]);
     }
     pt.packet = saved;
@@ -601,7 +606,7 @@ fn soft_shadows_impl(
                 let mut m = SoftShadow::new(t);
                 out[r] = loop {
                     let h = field.distance(sray.ray.at(m.t));
-                    if let Some(v) = m.feed(h, sray, *k, improved, t1) {
+                    if let Some(v) = m.feed(h, field.last_inv_lipschitz(), sray, *k, improved, t1) {
                         break v;
                     }
                 };
@@ -668,9 +673,9 @@ fn soft_shadows_impl(
         }
         let p = lane_rays.at(&marches.t);
         pt.evaluations += live.count_ones() as u64;
-        let (h, _) = eval_packet(pt, &p);
+        let (h, winners) = eval_packet(pt, &p);
         let mut vis = [0.0; LANES];
-        let mut done = marches.feed(live, &h, improved, &mut vis);
+        let mut done = marches.feed(live, &h, inv_l_lanes(pt.data, &winners).as_ref(), improved, &mut vis);
         while done != 0 {
             let l = done.trailing_zeros() as usize;
             done &= done - 1;
@@ -988,7 +993,7 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
     // point (the culled union there, as the pass below computes it).
     macro_rules! finish {
         ($l:expr, $m:expr, $w:expr) => {{
-            let (l, mut m, w): (usize, March, u32) = ($l, $m, $w);
+            let (l, mut m, w): (usize, March, u32) = ($l, $m.within(params.max_distance), $w);
             let r = lane_ray[l];
             if built & (1 << l) == 0 {
                 debug_assert!(!m.started_inside);
@@ -1035,8 +1040,9 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
         let p = lane_rays.at(&st.t);
         pt.evaluations += live.count_ones() as u64;
         let (best, winners) = eval_packet(pt, &p);
+        let inv_l = inv_l_lanes(data, &winners);
         let stepped = if plain & live != 0 {
-            st.step(plain & live, &best, params, OWN_FOOTPRINT.then_some(&lane_footprints))
+            st.step(plain & live, &best, inv_l.as_ref(), params, OWN_FOOTPRINT.then_some(&lane_footprints))
         } else {
             0
         };
@@ -1098,7 +1104,8 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
             }
             if plain & bit != 0 && !(firsts & bit != 0 && best[l] < 0.0) {
                 let s = st.get(l);
-                if plain_refines(&s, best[l], params_of(lane_ray[l] as usize).epsilon_at(s.t)) {
+                let eps = params_of(lane_ray[l] as usize).epsilon_at(s.t) * inv_l.map_or(1.0, |v| v[l]);
+                if plain_refines(&s, best[l], eps) {
                     plain &= !bit;
                     let (refiner, step) = Refiner::start(s.prev, (s.t, best[l]));
                     match step {
@@ -1137,7 +1144,7 @@ fn trace_impl<const OWN_FOOTPRINT: bool>(
                 tracers[l].set_plain(&st.get(l));
                 plain &= !(1 << l);
             }
-            match tracers[l].feed(best[l], &params_of(lane_ray[l] as usize)) {
+            match tracers[l].feed(best[l], inv_l.map_or(1.0, |v| v[l]), &params_of(lane_ray[l] as usize)) {
                 Next::Eval(t) => {
                     st.t[l] = t;
                     if let Some(s) = tracers[l].plain() {
@@ -1237,7 +1244,16 @@ impl PlainLanes {
     #[inline(always)]
     /// With `footprints`, lane `l`'s ε is that of footprint
     /// `footprints[l]`.
-    fn step(&mut self, lanes: u8, d: &Lanes, params: &MarchParams, footprints: Option<&[Footprint; LANES]>) -> u8 {
+    /// `inv_l`, when given, holds the `1/L` that divided each lane's
+    /// value (none: 1), which scales its ε ([`Tracer::feed`]).
+    fn step(
+        &mut self,
+        lanes: u8,
+        d: &Lanes,
+        inv_l: Option<&Lanes>,
+        params: &MarchParams,
+        footprints: Option<&[Footprint; LANES]>,
+    ) -> u8 {
         let mut eps = [0.0; LANES];
         match params.epsilon {
             Epsilon::Absolute(e) => eps = [e; LANES],
@@ -1246,6 +1262,11 @@ impl PlainLanes {
                 for l in 0..LANES {
                     eps[l] = MarchParams { footprint: fp[l], ..*params }.epsilon_at(self.t[l]);
                 }
+            }
+        }
+        if let Some(inv_l) = inv_l {
+            for l in 0..LANES {
+                eps[l] *= inv_l[l];
             }
         }
         match params.mode {
@@ -1369,6 +1390,14 @@ fn set_lanes(pt: &mut PacketTracer<'_>, lane_ray: &[u32; LANES], update: u8, liv
             c.lanes[l] = if bit { u32::MAX } else { 0 };
         }
     }
+}
+
+/// The `1/L` that divided each lane's value of [`eval_packet`] whose
+/// deciding children are `winners` ([`PreparedField::inv_l_of`]); `None`
+/// when it is 1 on every lane whatever decides.
+#[inline(always)]
+fn inv_l_lanes(data: &PreparedField, winners: &[u32; LANES]) -> Option<Lanes> {
+    (!data.unit_l).then(|| winners.map(|w| data.inv_l_of(w)))
 }
 
 /// The culled union at the lanes of the packet's masks (the rules of

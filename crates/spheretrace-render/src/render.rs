@@ -767,7 +767,7 @@ impl PacketShadows {
         }
         if !tracer.eval_points(&self.points, &mut self.values) {
             let field = shader.field();
-            self.values.extend(self.points.iter().map(|&q| field.distance(q)));
+            self.values.extend(self.points.iter().map(|&q| field.value(q)));
         }
         let mut values = self.values.iter().copied();
         self.ao.clear();

@@ -115,12 +115,15 @@ pub struct Fog {
 /// Marching and shading settings.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Settings {
+    /// Maximum steps of each primary or mirror ray, counted for an exact
+    /// field: a field with Lipschitz bound `L > 1` gets `⌈L⌉` times as many
+    /// (at most 16 times, [`crate::march::PreparedField::step_scale`]).
     pub max_steps: u32,
     pub max_distance: f32,
     pub epsilon: Epsilon,
     pub normal: NormalMethod,
     pub shadows: ShadowMode,
-    /// Maximum steps of each shadow ray.
+    /// Maximum steps of each shadow ray, scaled like `max_steps`.
     pub shadow_steps: u32,
     pub ao: Option<AmbientOcclusion>,
     pub fog: Option<Fog>,

@@ -152,10 +152,12 @@ pub fn hard_shadow(field: &mut Field<'_>, sray: &ShadowRay) -> f32 {
 }
 
 fn hard_shadow_segment(field: &mut Field<'_>, sray: &ShadowRay, mut t: f32, t1: f32) -> f32 {
-    let mut h = f32::INFINITY;
+    // Steps of `h = D/L`; the threshold is compared with `D = h·L`.
+    let mut d = f32::INFINITY;
     for _ in 0..sray.max_steps {
-        h = field.distance(sray.ray.at(t));
-        if h < sray.threshold {
+        let h = field.distance(sray.ray.at(t));
+        d = h / field.last_inv_lipschitz();
+        if d < sray.threshold {
             return 0.0;
         }
         t += h;
@@ -163,7 +165,7 @@ fn hard_shadow_segment(field: &mut Field<'_>, sray: &ShadowRay, mut t: f32, t1: 
             return 1.0;
         }
     }
-    if h < 4.0 * sray.threshold {
+    if d < 4.0 * sray.threshold {
         0.0
     } else {
         1.0
@@ -179,7 +181,7 @@ pub fn soft_shadow(field: &mut Field<'_>, sray: &ShadowRay, k: f32, improved: bo
     let mut m = SoftShadow::new(t);
     let v = loop {
         let h = field.distance(sray.ray.at(m.t));
-        if let Some(v) = m.feed(h, sray, k, improved, t1) {
+        if let Some(v) = m.feed(h, field.last_inv_lipschitz(), sray, k, improved, t1) {
             break v;
         }
     };
@@ -253,12 +255,31 @@ pub(crate) fn plane_keeps_lit(plane: &Plane, inv_l: f32, sray: &ShadowRay, k: f3
 /// The march of a soft shadow as a state machine: the field is wanted at
 /// `ray(t)`, and [`SoftShadow::feed`] takes it and returns the visibility
 /// once the march is over.
+///
+/// It steps by `D/L` (a safe step) and measures the penumbra with the
+/// field's own value `D`, so that the shadow of a shape does not depend on
+/// how large a Lipschitz bound its field has. The improved estimate's
+/// geometry (two empty balls a step apart, Quilez's `y = h²/(2·h_p)`) holds
+/// for the values `h = D/L` that the steps are made of, so it is computed
+/// from them, and only the closest approach `√(h² − y²)` it finds is scaled
+/// back to the field's units (times `L`). `D` itself may more than double
+/// from one step to the next when `L > 1`, where the balls of radii `D`
+/// would not meet.
 #[derive(Clone, Copy, Debug)]
 pub(crate) struct SoftShadow {
     pub t: f32,
     res: f32,
+    /// The previous value `h = D/L`.
     ph: f32,
     steps: u32,
+}
+
+/// The estimate of the improved soft shadow at a sample `h` (the value
+/// `D/L`) after a sample `ph` (see [`SoftShadow`]): `(y, √(h² − y²))`.
+#[inline(always)]
+fn closest_approach(h: f32, ph: f32) -> (f32, f32) {
+    let y = if ph.is_finite() { h * h / (2.0 * ph) } else { 0.0 };
+    (y, (h * h - y * y).max(0.0).sqrt())
 }
 
 impl SoftShadow {
@@ -266,22 +287,33 @@ impl SoftShadow {
         SoftShadow { t, res: 1.0, ph: f32::INFINITY, steps: 0 }
     }
 
-    /// Takes the field value `h` at `ray(t)`.
+    /// Takes the field value `h = D/L` at `ray(t)`, `inv_l` being the `1/L`
+    /// that divided it ([`Field::last_inv_lipschitz`]).
     #[inline]
-    pub(crate) fn feed(&mut self, h: f32, sray: &ShadowRay, k: f32, improved: bool, t1: f32) -> Option<f32> {
+    #[allow(clippy::too_many_arguments)]
+    pub(crate) fn feed(
+        &mut self,
+        h: f32,
+        inv_l: f32,
+        sray: &ShadowRay,
+        k: f32,
+        improved: bool,
+        t1: f32,
+    ) -> Option<f32> {
         let t = self.t;
-        if h < sray.threshold {
+        let d = h / inv_l;
+        if d < sray.threshold {
             return Some(0.0);
         }
         if improved {
-            let y = if self.ph.is_finite() { h * h / (2.0 * self.ph) } else { 0.0 };
-            let d = (h * h - y * y).max(0.0).sqrt();
+            let (y, e) = closest_approach(h, self.ph);
+            let e = e / inv_l;
             let ty = t - y;
             if ty > 0.0 {
-                self.res = self.res.min(k * d / ty);
+                self.res = self.res.min(k * e / ty);
             }
         } else if t > 0.0 {
-            self.res = self.res.min(k * h / t);
+            self.res = self.res.min(k * d / t);
         }
         if self.res < 1e-3 {
             return Some(0.0);
@@ -336,27 +368,40 @@ impl SoftShadowLanes {
         (self.threshold[l], self.max_steps[l], self.k[l], self.t1[l]) = (sray.threshold, sray.max_steps, k, t1);
     }
 
-    /// [`SoftShadow::feed`] of the values `h` in the lanes of `live`:
-    /// returns those whose marches are over, with their visibilities in
-    /// `vis`. The other lanes keep their state (a free lane's point stays
-    /// where its last march ended, finite).
+    /// [`SoftShadow::feed`] of the values `h` in the lanes of `live`,
+    /// divided by `inv_l` (`None`: by 1): returns those whose marches are
+    /// over, with their visibilities in `vis`. The other lanes keep their
+    /// state (a free lane's point stays where its last march ended,
+    /// finite).
     #[inline(always)]
-    pub(crate) fn feed(&mut self, live: u8, h: &[f32; 8], improved: bool, vis: &mut [f32; 8]) -> u8 {
+    pub(crate) fn feed(
+        &mut self,
+        live: u8,
+        h: &[f32; 8],
+        inv_l: Option<&[f32; 8]>,
+        improved: bool,
+        vis: &mut [f32; 8],
+    ) -> u8 {
         let mut done = [0u32; 8];
         let mut new = *self;
+        let inv_l = inv_l.copied().unwrap_or([1.0; 8]);
+        let mut d = [0.0; 8];
+        for l in 0..8 {
+            d[l] = h[l] / inv_l[l];
+        }
         for l in 0..8 {
             let on = (live >> l) & 1 != 0;
-            let (t, h) = (self.t[l], h[l]);
-            let blocked = h < self.threshold[l];
+            let (t, h, d) = (self.t[l], h[l], d[l]);
+            let blocked = d < self.threshold[l];
             let mut res = self.res[l];
             if improved {
-                let y = if self.ph[l].is_finite() { h * h / (2.0 * self.ph[l]) } else { 0.0 };
-                let d = (h * h - y * y).max(0.0).sqrt();
+                let (y, e) = closest_approach(h, self.ph[l]);
+                let e = e / inv_l[l];
                 let ty = t - y;
-                let r = res.min(self.k[l] * d / ty);
+                let r = res.min(self.k[l] * e / ty);
                 res = if ty > 0.0 { r } else { res };
             } else {
-                let r = res.min(self.k[l] * h / t);
+                let r = res.min(self.k[l] * d / t);
                 res = if t > 0.0 { r } else { res };
             }
             let dark = blocked | (res < 1e-3);
@@ -383,8 +428,11 @@ impl SoftShadowLanes {
 /// `ao = clamp(1 - strength · Σ wᵢ(hᵢ - Dᵢ) / Σ wᵢhᵢ, 0, 1)`: 1 for an open
 /// plane, 0 for a point buried in a crack. (Quilez's formulation, normalised
 /// so that `strength` is scale-free.)
+///
+/// `D` is the field's own value ([`Field::value`]), not `D/L`: occlusion
+/// does not depend on how large a Lipschitz bound the field has.
 pub fn ambient_occlusion(field: &mut Field<'_>, p: Vec3, n: Vec3, ao: &AmbientOcclusion) -> f32 {
-    occlusion(ao, p, n, |q| field.distance(q))
+    occlusion(ao, p, n, |q| field.value(q))
 }
 
 /// The sample points of [`ambient_occlusion`] at `p` with normal `n`, in
@@ -510,7 +558,7 @@ impl<'a> Shader<'a> {
 
     fn params(&self, footprint: Footprint, t_min: f32) -> MarchParams {
         MarchParams {
-            max_steps: self.settings.max_steps,
+            max_steps: self.settings.max_steps.saturating_mul(self.field.step_scale()),
             max_distance: self.settings.max_distance,
             epsilon: self.settings.epsilon,
             footprint,
@@ -676,7 +724,7 @@ impl<'a> Shader<'a> {
         let sray = ShadowRay {
             ray: Ray { origin, dir: to_light },
             t_max: t_max.min(self.settings.max_distance),
-            max_steps: self.settings.shadow_steps,
+            max_steps: self.settings.shadow_steps.saturating_mul(self.field.step_scale()),
             threshold: 0.5 * bias,
         };
         Some((direct, sray))
@@ -823,7 +871,7 @@ mod tests {
         let mut m = SoftShadow::new(t0);
         loop {
             let h = plane.distance(sray.ray.at(m.t));
-            if let Some(v) = m.feed(h, sray, k, improved, t1) {
+            if let Some(v) = m.feed(h, 1.0, sray, k, improved, t1) {
                 return v;
             }
         }
