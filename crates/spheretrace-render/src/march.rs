@@ -1706,8 +1706,8 @@ impl Refiner {
 /// new state or keep its old one: x86 compilers turn a select stored back
 /// where its other value was loaded (`x[l] = if c { new } else { x[l] }`)
 /// into a masked store, which AMD processors take slowly, and the fence
-/// between the selects and the store keeps them from it (see "Session 10"
-/// in docs/performance.md).
+/// between the selects and the store keeps them from it (see "Where the
+/// time goes" in docs/benchmarks.md).
 #[inline(always)]
 pub(crate) fn store_whole<T: Copy>(dst: &mut T, new: T) {
     std::sync::atomic::compiler_fence(std::sync::atomic::Ordering::SeqCst);
