@@ -58,7 +58,8 @@ fn baking_an_empty_scene_or_huge_bounds_says_so_once() {
     std::fs::write(d.join("empty.rhai"), "sphere(1) & sphere(1).translate(10, 0, 0)").unwrap();
     let out = spheretrace(&["bake", "empty.rhai", "-o", "e.npy", "--resolution", "8"], d);
     let t = text(&out);
-    assert_eq!(out.status.code(), Some(1), "{t}");
+    // An empty scene is the user's to fix: exit 2, as every user error.
+    assert_eq!(out.status.code(), Some(2), "{t}");
     assert!(t.contains("cannot bake an empty shape") && !t.contains("unbounded"), "{t}");
     for bounds in ["-1e38,-1e38,-1e38,3e38,1e38,1e38", "-3e38,-3e38,-3e38,3e38,3e38,3e38"] {
         let out =

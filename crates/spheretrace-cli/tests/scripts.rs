@@ -371,13 +371,14 @@ fn check_and_render_warn_about_integer_division_and_zero_sizes() {
     {
         let r = spheretrace(&args);
         assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
-        let err = String::from_utf8_lossy(&r.stderr);
+        // `render` prints load warnings on stderr as `FILE:LINE: warning: …`;
+        // `check` lists them in its report as `- FILE:LINE: …`.
+        let err = format!("{}{}", String::from_utf8_lossy(&r.stdout), String::from_utf8_lossy(&r.stderr))
+            .replace(": warning: ", ": ");
         assert!(
-            err.contains(
-                "half.rhai:2: warning: sphere(radius): `radius` is 0, the result of the integer division 1 / 2"
-            ),
+            err.contains("half.rhai:2: sphere(radius): `radius` is 0, the result of the integer division 1 / 2"),
             "{args:?}: {err}"
         );
-        assert!(err.contains("half.rhai:2: warning: box(hx, hy, hz): `hy` is 0, so the shape has no volume"), "{err}");
+        assert!(err.contains("half.rhai:2: box(hx, hy, hz): `hy` is 0, so the shape has no volume"), "{err}");
     }
 }

@@ -35,7 +35,7 @@ fn no_hit_beyond_max_distance_in_the_default_scene() {
 fn no_hit_beyond_max_distance_with_a_far_object_in_the_union() {
     // A ground plane seen to the horizon, alone and with an unrelated
     // sphere far away.
-    let mut scene = builtin("figure1").unwrap();
+    let mut scene = builtin("ball_on_plane").unwrap();
     scene.settings.max_distance = 20.0;
     scene.shape = plane(Vec3::Y, 0.0);
     check("plane", &scene);
