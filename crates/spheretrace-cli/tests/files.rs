@@ -9,17 +9,9 @@ use std::path::Path;
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-fn spheretrace(args: &[&str], dir: &Path) -> Output {
-    let start = Instant::now();
-    let out = Command::new(env!("CARGO_BIN_EXE_spheretrace"))
-        .args(args)
-        .current_dir(dir)
-        .stdin(Stdio::null())
-        .output()
-        .expect("run spheretrace");
-    assert!(start.elapsed() < Duration::from_secs(10), "{args:?} took {:?}", start.elapsed());
-    out
-}
+mod common;
+
+use common::spheretrace_in_time as spheretrace;
 
 fn stderr(out: &Output) -> String {
     String::from_utf8_lossy(&out.stderr).into_owned()

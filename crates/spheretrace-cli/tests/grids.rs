@@ -1,23 +1,12 @@
 //! `spheretrace bake` and `spheretrace import`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::Command;
 
 use glam::Vec3;
 
-fn spheretrace(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spheretrace")).args(args).stdin(Stdio::null()).output().expect("run spheretrace")
-}
+mod common;
 
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::{s, spheretrace, write};
 
 #[test]
 fn bake_writes_a_grid_matching_the_scene() {

@@ -2,22 +2,12 @@
 //! the round trip through `spheretrace import`.
 
 use std::io::Cursor;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::path::Path;
+use std::process::Output;
 
-fn spheretrace(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spheretrace")).args(args).stdin(Stdio::null()).output().expect("run spheretrace")
-}
+mod common;
 
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::{s, spheretrace, write};
 
 fn ok(r: &Output) -> String {
     let err = String::from_utf8_lossy(&r.stderr).into_owned();

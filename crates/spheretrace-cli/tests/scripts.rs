@@ -1,23 +1,13 @@
 //! The CLI with scene scripts: `render SCENE.rhai`, `--set`, script errors,
 //! `eval`, `check` and `render --watch`.
 
-use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::path::Path;
+use std::process::{Command, Stdio};
 use std::time::{Duration, Instant};
 
-fn spheretrace(args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_spheretrace")).args(args).stdin(Stdio::null()).output().expect("run spheretrace")
-}
+mod common;
 
-fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
-    let p = dir.join(name);
-    std::fs::write(&p, text).unwrap();
-    p
-}
-
-fn s(p: &Path) -> &str {
-    p.to_str().unwrap()
-}
+use common::{s, spheretrace, write};
 
 fn png_size(path: &Path) -> (u32, u32) {
     let decoder = png::Decoder::new(std::io::BufReader::new(std::fs::File::open(path).unwrap()));
