@@ -101,7 +101,7 @@ fn params_table(s: &mut String, e: &Entry) {
 fn keys_table(s: &mut String, spec: &MapSpec) {
     s.push_str("\n| key | type | default | meaning |\n|---|---|---|---|\n");
     for k in spec.keys {
-        let _ = writeln!(s, "| `{}` | {} | {} | {} |", k.name, k.ty.replace('|', "or"), k.default, k.doc);
+        let _ = writeln!(s, "| `{}` | {} | {} | {} |", k.name, k.ty.replace('|', "or"), k.default.text(), k.doc);
     }
 }
 

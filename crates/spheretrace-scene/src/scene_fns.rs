@@ -6,7 +6,6 @@ use rhai::{Dynamic, Map};
 use spheretrace_core::Material;
 use spheretrace_render::{
     AmbientOcclusion, Background, Camera, Engine, Epsilon, Fog, Light, MarchMode, NormalMethod, Projection, Settings,
-    ShadowMode,
 };
 
 use crate::error::{ErrorKind, HostError};
@@ -17,6 +16,13 @@ use crate::ParamInfo;
 
 /// Default softness of lights and suns: a mildly soft shadow.
 pub const DEFAULT_SOFTNESS: f32 = 0.05;
+/// Default colour and intensity of `light` and `sun`.
+pub const DEFAULT_LIGHT_COLOR: Vec3 = Vec3::ONE;
+pub const DEFAULT_LIGHT_INTENSITY: f32 = 1.0;
+/// Whether a point light falls off with distance unless told.
+pub const DEFAULT_FALLOFF: bool = false;
+/// What a `fog` map's missing keys take.
+pub const DEFAULT_FOG: Fog = Fog { color: Vec3::new(0.75, 0.82, 0.9), density: 0.05 };
 
 /// The lights of a scene that sets none: a warm key sun from the upper
 /// left and a cool point fill from the right (as the built-in scenes).
@@ -132,10 +138,7 @@ fn camera(m: &Map) -> Result<Camera, HostError> {
     let fov = r.float("fov")?;
     let height = r.positive("height")?;
     let ortho = r.bool("ortho")?.unwrap_or(height.is_some());
-    let default_fov = match d.projection {
-        Projection::Perspective { fov_degrees } => fov_degrees,
-        Projection::Orthographic { .. } => 45.0,
-    };
+    let default_fov = keys::default_fov();
     let projection = if ortho {
         if fov.is_some() {
             return Err(r.err("fov", "has no effect on an orthographic camera; give `height` instead"));
@@ -161,10 +164,10 @@ fn light(m: &Map) -> Result<Light, HostError> {
     let position = r.vec3("position")?.ok_or_else(|| r.err("position", "is required"))?;
     Ok(Light::Point {
         position,
-        color: r.color("color")?.unwrap_or(Vec3::ONE),
-        intensity: r.nonneg("intensity")?.unwrap_or(1.0),
+        color: r.color("color")?.unwrap_or(DEFAULT_LIGHT_COLOR),
+        intensity: r.nonneg("intensity")?.unwrap_or(DEFAULT_LIGHT_INTENSITY),
         softness: r.nonneg("softness")?.unwrap_or(DEFAULT_SOFTNESS),
-        falloff: r.bool("falloff")?.unwrap_or(false),
+        falloff: r.bool("falloff")?.unwrap_or(DEFAULT_FALLOFF),
     })
 }
 
@@ -176,8 +179,8 @@ fn sun(m: &Map) -> Result<Light, HostError> {
     }
     Ok(Light::Directional {
         direction: direction.normalize(),
-        color: r.color("color")?.unwrap_or(Vec3::ONE),
-        intensity: r.nonneg("intensity")?.unwrap_or(1.0),
+        color: r.color("color")?.unwrap_or(DEFAULT_LIGHT_COLOR),
+        intensity: r.nonneg("intensity")?.unwrap_or(DEFAULT_LIGHT_INTENSITY),
         softness: r.nonneg("softness")?.unwrap_or(DEFAULT_SOFTNESS),
     })
 }
@@ -269,16 +272,12 @@ fn settings(m: &Map, mut s: Settings) -> Result<Settings, HostError> {
         };
     }
     if let Some(mode) = r.string("shadows")? {
-        s.shadows = match mode.as_str() {
-            "none" => ShadowMode::None,
-            "hard" => ShadowMode::Hard,
-            "soft" => ShadowMode::SoftImproved,
-            "soft_classic" => ShadowMode::SoftClassic,
-            other => {
-                return Err(r.err(
-                    "shadows",
-                    format!("must be \"none\", \"hard\", \"soft\" or \"soft_classic\", got \"{other}\""),
-                ))
+        s.shadows = match keys::SHADOW_NAMES.iter().find(|(n, _)| *n == mode) {
+            Some((_, m)) => *m,
+            None => {
+                let names: Vec<String> = keys::SHADOW_NAMES.iter().map(|(n, _)| format!("\"{n}\"")).collect();
+                let (last, rest) = names.split_last().expect("four modes");
+                return Err(r.err("shadows", format!("must be {} or {last}, got \"{mode}\"", rest.join(", "))));
             }
         };
     }
@@ -286,7 +285,7 @@ fn settings(m: &Map, mut s: Settings) -> Result<Settings, HostError> {
         s.shadow_steps = n as u32;
     }
     if let Some(v) = r.get("ao") {
-        let default_ao = Settings::default().ao.unwrap_or(AmbientOcclusion { samples: 5, step: 0.08, strength: 1.0 });
+        let default_ao = keys::default_ao();
         s.ao = if let Ok(on) = v.as_bool() {
             on.then_some(default_ao)
         } else {
@@ -305,8 +304,8 @@ fn settings(m: &Map, mut s: Settings) -> Result<Settings, HostError> {
             Ok(true) => return Err(r.err("fog", "must be false or a map #{ color, density }")),
             Err(_) => Some(with_map(&r, "fog", v, &keys::FOG, "false or a map", |f| {
                 Ok(Fog {
-                    color: f.color("color")?.unwrap_or(Vec3::new(0.75, 0.82, 0.9)),
-                    density: f.nonneg("density")?.unwrap_or(0.05),
+                    color: f.color("color")?.unwrap_or(DEFAULT_FOG.color),
+                    density: f.nonneg("density")?.unwrap_or(DEFAULT_FOG.density),
                 })
             })?),
         };
