@@ -1219,6 +1219,14 @@ pub(crate) fn plain_refines(s: &Plain, d: f32, eps: f32) -> bool {
 }
 
 impl Tracer {
+    /// The marching steps taken so far, counting the one whose value is
+    /// asked for now ([`March::steps`] at the end); the evaluations of the
+    /// closest-approach search and of the refinement are not steps.
+    #[inline]
+    pub fn steps(&self) -> u32 {
+        self.steps
+    }
+
     /// Whether the march started inside a solid.
     #[inline]
     pub(crate) fn started_inside(&self) -> bool {

@@ -1,26 +1,17 @@
 //! Rays in the diagram's plane, and sphere tracing them with every step
 //! recorded.
 //!
-//! [`trace`] follows the renderer's march
-//! ([`spheretrace_render::march::march`]) step for step, so that a diagram
-//! shows what the renderer does:
-//!
-//! ```text
-//! t_0 = max(0, entry of the shape's bounding box)
-//! t_{n+1} = t_n + D(ray(t_n)) / L     (the renderer's D/L, Field::distance)
-//! hit        when D/L < ε
-//! miss       when t passes the box exit or max_distance
-//! step limit after max_steps evaluations: a hit if D/L < GRAZING_FACTOR·ε, else Exhausted
-//! ```
-//!
-//! A ray starting inside a solid first walks out of it in steps of
-//! `max(|D|/L, ε)`, as the renderer's primary rays do
-//! ([`InsideStart::MarchOut`](spheretrace_render::march::InsideStart)).
-//! Each evaluation is one [`Step`], so `steps.len()` equals the step count
-//! that the renderer reports (`March::steps`, the `steps` AOV). The
-//! renderer's refinement of the hit point (secant steps onto the surface)
-//! is not drawn: it comes after the march and is not part of the step
-//! count.
+//! [`trace`] drives the renderer's own one-ray state machine
+//! ([`spheretrace_render::march::Tracer`], the one behind
+//! [`spheretrace_render::march::march`]) and records the points it asks
+//! for, so a diagram shows what the renderer does: the same start at the
+//! box entry, the same steps of `D/L`, the same hit test of `D` against ε,
+//! the same step limit and walk out of a solid
+//! ([`InsideStart::MarchOut`]). Each marching step is one [`Step`], so
+//! `steps.len()` equals the step count that the renderer reports
+//! (`March::steps`, the `steps` AOV). The evaluations of the renderer's
+//! closest-approach search and refinement of the hit point (secant steps
+//! onto the surface) are not drawn: they are not steps.
 //!
 //! One difference, so that every circle is truly empty: the renderer
 //! ignores, along each ray, the objects whose bounding boxes the ray never
@@ -35,8 +26,9 @@
 use std::str::FromStr;
 
 use glam::Vec3;
-use spheretrace_render::march::{Field, Outcome, GRAZING_FACTOR};
-use spheretrace_render::{Epsilon, Ray, Settings};
+use spheretrace_render::camera::Footprint;
+use spheretrace_render::march::{Field, InsideStart, MarchParams, Next, Outcome, Tracer};
+use spheretrace_render::{Epsilon, MarchMode, Ray, Settings};
 
 use crate::error::VizError;
 use crate::plane::{parse_vec3, Plane};
@@ -145,72 +137,54 @@ pub struct Trace {
     pub started_inside: bool,
 }
 
-/// Sphere-traces `ray` through `field` as the renderer does (module docs),
-/// recording every step.
+/// Sphere-traces `ray` through `field` with the renderer's marcher (module
+/// docs), recording every step.
 pub fn trace(field: &mut Field<'_>, ray: &Ray, params: &TraceParams) -> Trace {
-    let miss = |t_start| Trace {
-        ray: *ray,
-        steps: Vec::new(),
-        outcome: Outcome::Miss,
-        t_end: f32::INFINITY,
-        t_start,
-        started_inside: false,
+    let mp = MarchParams {
+        max_steps: params.max_steps,
+        max_distance: params.max_distance,
+        epsilon: Epsilon::Absolute(params.epsilon),
+        footprint: Footprint::ZERO,
+        t_min: 0.0,
+        inside: InsideStart::MarchOut,
+        mode: MarchMode::Hart,
     };
-    let Some((box_in, box_out)) = field.bounds().ray_interval(ray.origin, ray.dir) else {
-        return miss(0.0);
+    let Some((box_in, t_start, t_end)) = mp.segment(&field.bounds(), ray) else {
+        let t_start = field.bounds().ray_interval(ray.origin, ray.dir).map_or(0.0, |(t, _)| t.max(0.0));
+        return Trace {
+            ray: *ray,
+            steps: Vec::new(),
+            outcome: Outcome::Miss,
+            t_end: f32::INFINITY,
+            t_start,
+            started_inside: false,
+        };
     };
-    let t_start = box_in.max(0.0);
-    let t_last = box_out.min(params.max_distance);
-    if t_start.partial_cmp(&t_last).is_none_or(|o| o.is_gt()) || params.max_steps == 0 {
-        return miss(t_start);
-    }
-    let eps = params.epsilon;
     field.unrestrict();
-    let mut steps = Vec::new();
-    let mut eval = |t: f32, steps: &mut Vec<Step>| {
-        let point = ray.at(t);
-        let radius = field.distance(point);
-        steps.push(Step { t, point, radius });
-        radius
-    };
-    let done = |steps: Vec<Step>, outcome, t_end, started_inside| Trace {
-        ray: *ray,
-        steps,
-        outcome,
-        t_end,
-        t_start,
-        started_inside,
-    };
-
-    let mut t = t_start;
-    let mut d = eval(t, &mut steps);
-    let started_inside = d < 0.0 && box_in <= 0.0;
-    if started_inside {
-        while d < eps {
-            if steps.len() as u32 >= params.max_steps {
-                return done(steps, Outcome::Exhausted, t, true);
+    let mut steps: Vec<Step> = Vec::new();
+    let (mut tracer, mut next) = Tracer::start(box_in, t_start, t_end);
+    let m = loop {
+        match next {
+            Next::Eval(t) => {
+                let point = ray.at(t);
+                let radius = field.distance(point);
+                if tracer.steps() as usize > steps.len() {
+                    steps.push(Step { t, point, radius });
+                }
+                next = tracer.feed(radius, field.last_inv_lipschitz(), &mp);
             }
-            t += d.abs().max(eps);
-            if t > t_last {
-                return done(steps, Outcome::Miss, t, true);
-            }
-            d = eval(t, &mut steps);
+            Next::Done(m) => break m,
         }
-    }
-    let outcome = loop {
-        if d < eps {
-            break Outcome::Hit;
-        }
-        if steps.len() as u32 >= params.max_steps {
-            break if d < GRAZING_FACTOR * eps { Outcome::Hit } else { Outcome::Exhausted };
-        }
-        t += d;
-        if t > t_last {
-            break Outcome::Miss;
-        }
-        d = eval(t, &mut steps);
     };
-    done(steps, outcome, t, started_inside)
+    let m = m.within(params.max_distance);
+    // A miss stops where the last step leads, past the segment; a hit or
+    // an exhausted march at the last step.
+    let t_end = match (m.outcome, steps.last()) {
+        (_, None) => f32::INFINITY,
+        (Outcome::Miss, Some(s)) => s.t + s.radius.abs(),
+        (_, Some(s)) => s.t,
+    };
+    Trace { ray: *ray, steps, outcome: m.outcome, t_end, t_start, started_inside: m.started_inside }
 }
 
 #[cfg(test)]
@@ -300,6 +274,19 @@ mod tests {
         assert_eq!((tr.outcome, tr.steps.len()), (Outcome::Miss, 0));
         let tr = agrees_with_march(&ball, Ray { origin: Vec3::new(-5.0, 0.9, 0.0), dir: Vec3::X }, params(1e-3));
         assert!(tr.t_start > 0.0);
+    }
+
+    #[test]
+    fn same_as_the_renderer_where_l_exceeds_one() {
+        // The renderer steps by D/L but tests D against ε: a diagram that
+        // tested D/L would take more steps on a field with L > 1.
+        let twisted = sphere(1.0).twist(3.0);
+        assert!(twisted.lipschitz() > 2.0);
+        for y in [0.0, 0.5, 0.9] {
+            let ray = Ray { origin: Vec3::new(-5.0, y, 0.1), dir: Vec3::X };
+            let tr = agrees_with_march(&twisted, ray, params(1e-3));
+            assert_eq!(tr.outcome, Outcome::Hit, "{ray:?}");
+        }
     }
 
     #[test]
