@@ -26,8 +26,9 @@
 
 use glam::{DVec3, Vec3};
 use rayon::prelude::*;
-use spheretrace_core::{Evaluator, Program, Shape};
+use spheretrace_core::Program;
 
+use crate::probe::{self, Probe};
 use crate::qef;
 use crate::sparse::{cells_around, corner_offset, edge_between, edge_corners, inside, key, Cell, Lattice};
 use crate::Mode;
@@ -136,14 +137,13 @@ pub struct CellVertices {
 /// The vertex of every patch of every cell, cell by cell in the order of
 /// `cells`, and each cell's patches and first vertex.
 pub fn vertices(
-    shape: &Shape,
     program: &Program,
     lattice: &Lattice,
     cells: &[Cell],
     index: &CellIndex,
     mode: Mode,
 ) -> (Vec<Vec3>, Vec<CellVertices>) {
-    let crossings = edge_crossings(shape, program, lattice, cells, mode);
+    let crossings = edge_crossings(program, lattice, cells, mode);
     // The crossing on edge `e` of `cell`, from the edge's owner.
     let lookup = |cell: &Cell, e: usize| -> Crossing {
         let (axis, bu, bv) = (e / 4, e & 1, e >> 1 & 1);
@@ -161,9 +161,8 @@ pub fn vertices(
         .par_iter()
         .zip(&all)
         .map(|(cell, &patches)| {
-            let verts = (0..patches.count)
-                .map(|p| place(shape, lattice, cell, &patches, p, mode, |e| lookup(cell, e)))
-                .collect();
+            let verts =
+                (0..patches.count).map(|p| place(lattice, cell, &patches, p, mode, |e| lookup(cell, e))).collect();
             (patches, verts)
         })
         .collect();
@@ -176,48 +175,151 @@ pub fn vertices(
             CellVertices { patches: *patches, first }
         })
         .collect();
-    let positions = per_cell.into_iter().flat_map(|(_, v)| v).collect();
+    let origins: Vec<Vec3> = per_cell
+        .iter()
+        .zip(cells)
+        .flat_map(|((_, v), c)| std::iter::repeat_n(lattice.point(c.index), v.len()))
+        .collect();
+    let mut positions: Vec<Vec3> = per_cell.into_iter().flat_map(|(_, v)| v).collect();
+    project(program, lattice.h, &mut positions, &origins);
     (positions, info)
+}
+
+/// Pulls each vertex onto the surface by Newton steps kept inside its cell
+/// (whose lowest corner is in `origins`): a step that leaves it is cut back
+/// to it, and the next starts from there. A sharp feature found by the QEF
+/// is already on the surface and stays; a QEF point that clamping or a
+/// misleading normal took off it, and every smooth-mode mass point, moves
+/// onto it. The vertices are stepped in batches, in lockstep.
+fn project(program: &Program, h: f32, positions: &mut [Vec3], origins: &[Vec3]) {
+    let delta = GRADIENT_STEP * h;
+    let tol = ROOT_TOLERANCE * h;
+    positions.par_chunks_mut(probe::CHUNK).zip(origins.par_chunks(probe::CHUNK)).for_each_init(
+        Probe::new,
+        |probe, (xs, os)| {
+            let mut active: Vec<usize> = (0..xs.len()).collect();
+            let mut dg = Vec::with_capacity(xs.len());
+            for _ in 0..PROJECTION_STEPS {
+                if active.is_empty() {
+                    break;
+                }
+                probe.values_and_gradients(program, active.iter().map(|&i| xs[i]), delta, &mut dg);
+                let mut done = vec![false; active.len()];
+                for (j, (&i, &(d, g))) in active.iter().zip(&dg).enumerate() {
+                    let g2 = g.length_squared();
+                    if !(g2 > 1e-12 && d.is_finite()) || d.abs() <= tol {
+                        done[j] = true;
+                        continue;
+                    }
+                    let (lo, hi) = (os[i] + MARGIN * h, os[i] + (1.0 - MARGIN) * h);
+                    xs[i] = (xs[i] - g * (d / g2)).clamp(lo, hi);
+                }
+                let mut j = 0;
+                active.retain(|_| {
+                    j += 1;
+                    !done[j - 1]
+                });
+            }
+        },
+    );
 }
 
 /// Iterations of the root search along an edge.
 const ROOT_STEPS: usize = 12;
 
-/// Where the field crosses zero on the edge from `a` (value `da`) to `b`
-/// (value `db`, of the other sign), as a fraction of the edge: regula falsi
-/// with the Illinois fix, since a distance field is often far from linear
-/// along an edge (near a box's edge it bends where another face takes
-/// over), and a linear guess there would put the crossing on the wrong
-/// face.
-fn crossing(program: &Program, eval: &mut Evaluator, a: Vec3, b: Vec3, da: f32, db: f32, tol: f32) -> f64 {
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    let (mut f0, mut f1) = (da as f64, db as f64);
-    let mut side = 0;
-    let mut t = f0 / (f0 - f1);
-    for _ in 0..ROOT_STEPS {
-        t = (t0 - f0 * (t1 - t0) / (f1 - f0)).clamp(t0, t1);
+/// The state of the root search on one edge from `a` (value `da`) to `b`
+/// (value `db`, of the other sign): regula falsi with the Illinois fix,
+/// since a distance field is often far from linear along an edge (near a
+/// box's edge it bends where another face takes over), and a linear guess
+/// there would put the crossing on the wrong face. Many edges are searched
+/// in lockstep, one batch of samples per step ([`crossings_of`]).
+#[derive(Clone, Copy)]
+struct RootSearch {
+    a: Vec3,
+    b: Vec3,
+    t0: f64,
+    t1: f64,
+    f0: f64,
+    f1: f64,
+    side: i8,
+    t: f64,
+    done: bool,
+}
+
+impl RootSearch {
+    fn new(a: Vec3, b: Vec3, da: f32, db: f32) -> RootSearch {
+        let (f0, f1) = (da as f64, db as f64);
+        RootSearch { a, b, t0: 0.0, t1: 1.0, f0, f1, side: 0, t: f0 / (f0 - f1), done: false }
+    }
+
+    /// The next point to sample.
+    fn next(&mut self) -> Vec3 {
+        let (t0, t1) = (self.t0, self.t1);
+        let mut t = (t0 - self.f0 * (t1 - t0) / (self.f1 - self.f0)).clamp(t0, t1);
         if !t.is_finite() {
             t = 0.5 * (t0 + t1);
         }
-        let f = eval.eval_point(program, a + (b - a) * t as f32) as f64;
-        if f.abs() <= tol as f64 {
-            break;
+        self.t = t;
+        self.a + (self.b - self.a) * t as f32
+    }
+
+    /// Takes the value `f` at the point of [`RootSearch::next`].
+    fn take(&mut self, f: f32, tol: f32) {
+        if f.abs() <= tol {
+            self.done = true;
+            return;
         }
-        if inside(f as f32) == inside(f0 as f32) {
-            (t0, f0) = (t, f);
-            if side == -1 {
-                f1 *= 0.5;
+        let f = f as f64;
+        if inside(f as f32) == inside(self.f0 as f32) {
+            (self.t0, self.f0) = (self.t, f);
+            if self.side == -1 {
+                self.f1 *= 0.5;
             }
-            side = -1;
+            self.side = -1;
         } else {
-            (t1, f1) = (t, f);
-            if side == 1 {
-                f0 *= 0.5;
+            (self.t1, self.f1) = (self.t, f);
+            if self.side == 1 {
+                self.f0 *= 0.5;
             }
-            side = 1;
+            self.side = 1;
         }
     }
-    t
+}
+
+/// The crossings of a batch of edges: the root searches in lockstep, then
+/// (in sharp mode) the unit normals at the crossings, all in batches.
+fn crossings_of(
+    program: &Program,
+    probe: &mut Probe,
+    searches: &mut [RootSearch],
+    tol: f32,
+    delta: f32,
+    mode: Mode,
+) -> Vec<Crossing> {
+    let mut active: Vec<usize> = (0..searches.len()).collect();
+    let mut points = Vec::with_capacity(searches.len());
+    for _ in 0..ROOT_STEPS {
+        if active.is_empty() {
+            break;
+        }
+        points.clear();
+        points.extend(active.iter().map(|&i| searches[i].next()));
+        let d = probe.values(program, points.iter().copied());
+        for (&i, &f) in active.iter().zip(d) {
+            searches[i].take(f, tol);
+        }
+        active.retain(|&i| !searches[i].done);
+    }
+    let at: Vec<Vec3> = searches.iter().map(|s| s.a + (s.b - s.a) * s.t as f32).collect();
+    let normals: Vec<Vec3> = match mode {
+        Mode::Sharp => {
+            let mut g = Vec::with_capacity(at.len());
+            probe.values_and_gradients(program, at.iter().copied(), delta, &mut g);
+            g.into_iter().map(|(_, g)| g.normalize_or_zero()).collect()
+        }
+        Mode::Smooth => vec![Vec3::ZERO; at.len()],
+    };
+    searches.iter().zip(normals).map(|(s, normal)| Crossing { t: s.t as f32, normal }).collect()
 }
 
 /// Newton steps that pull a smooth-mode vertex onto the surface.
@@ -309,43 +411,47 @@ pub type CellIndex = std::collections::HashMap<u64, u32>;
 /// The crossings of each cell's three owned edges (edge `axis·4 + 3`, the
 /// one at its far corner along the two other axes), found once per edge
 /// though four cells use each.
-fn edge_crossings(
-    shape: &Shape,
-    program: &Program,
-    lattice: &Lattice,
-    cells: &[Cell],
-    mode: Mode,
-) -> Vec<[Crossing; 3]> {
+fn edge_crossings(program: &Program, lattice: &Lattice, cells: &[Cell], mode: Mode) -> Vec<[Crossing; 3]> {
     let h = lattice.h;
-    cells
-        .par_iter()
-        .map_init(Evaluator::new, |eval, cell| {
-            std::array::from_fn(|axis| {
-                let e = axis * 4 + 3;
-                if !cell.edge_crosses(e) {
-                    return Crossing::NONE;
-                }
+    let mut searches = Vec::new();
+    for cell in cells {
+        for axis in 0..3 {
+            let e = axis * 4 + 3;
+            if cell.edge_crosses(e) {
                 let (a, b) = edge_corners(e);
                 let corner = |c: usize| {
                     let o = corner_offset(c);
                     lattice.point([cell.index[0] + o[0], cell.index[1] + o[1], cell.index[2] + o[2]])
                 };
-                let (pa, pb) = (corner(a), corner(b));
-                let t = crossing(program, eval, pa, pb, cell.d[a], cell.d[b], ROOT_TOLERANCE * h) as f32;
-                let normal = match mode {
-                    Mode::Sharp => shape.gradient(pa + (pb - pa) * t, GRADIENT_STEP * h).normalize_or_zero(),
-                    Mode::Smooth => Vec3::ZERO,
-                };
-                Crossing { t, normal }
+                searches.push(RootSearch::new(corner(a), corner(b), cell.d[a], cell.d[b]));
+            }
+        }
+    }
+    let found: Vec<Crossing> = searches
+        .par_chunks_mut(probe::CHUNK / 8)
+        .map_init(Probe::new, |probe, chunk| {
+            crossings_of(program, probe, chunk, ROOT_TOLERANCE * h, GRADIENT_STEP * h, mode)
+        })
+        .flatten_iter()
+        .collect();
+    let mut next = found.into_iter();
+    cells
+        .iter()
+        .map(|cell| {
+            std::array::from_fn(|axis| {
+                if cell.edge_crosses(axis * 4 + 3) {
+                    next.next().unwrap_or(Crossing::NONE)
+                } else {
+                    Crossing::NONE
+                }
             })
         })
         .collect()
 }
 
-/// Where patch `p` of `cell` gets its vertex; `crossing(e)` gives the
-/// crossing on edge `e`.
+/// Where patch `p` of `cell` starts its vertex (before [`project`]);
+/// `crossing(e)` gives the crossing on edge `e`.
 fn place(
-    shape: &Shape,
     lattice: &Lattice,
     cell: &Cell,
     patches: &Patches,
@@ -355,7 +461,6 @@ fn place(
 ) -> Vec3 {
     let origin = lattice.point(cell.index);
     let h = lattice.h;
-    let delta = GRADIENT_STEP * h;
     // Crossings in cell units, [0, 1]³, with their normals.
     let mut crossings: Vec<(DVec3, DVec3)> = Vec::with_capacity(12);
     for e in (0..12).filter(|&e| patches.of_edge[e] == p) {
@@ -381,31 +486,17 @@ fn place(
         }
         Mode::Smooth => mass,
     };
-    // Pulled onto the surface by Newton steps kept inside the cell (a step
-    // that leaves it is cut back to it, and the next starts from there). A
-    // sharp feature found by the QEF is already on the surface and stays;
-    // a QEF point that clamping or a misleading normal took off it, and
-    // every smooth-mode mass point, moves onto it.
+    // Kept strictly inside the cell; [`project`] then pulls it onto the
+    // surface.
     let m = MARGIN as f64;
-    let start = start.clamp(DVec3::splat(m), DVec3::splat(1.0 - m));
-    let (lo, hi) = (origin + MARGIN * h, origin + (1.0 - MARGIN) * h);
-    let mut x = to_world(start);
-    for _ in 0..PROJECTION_STEPS {
-        let (d, g) = shape.distance_and_gradient(x, delta);
-        let g2 = g.length_squared();
-        if !(g2 > 1e-12 && d.is_finite()) || d.abs() <= ROOT_TOLERANCE * h {
-            break;
-        }
-        x = (x - g * (d / g2)).clamp(lo, hi);
-    }
-    x
+    to_world(start.clamp(DVec3::splat(m), DVec3::splat(1.0 - m)))
 }
 
 /// The triangles: a quad per sign-changing edge owned by a cell (the edge
 /// at its far corner along the two other axes, so each edge has one
 /// owner), split along the better diagonal.
 pub fn triangles(
-    shape: &Shape,
+    program: &Program,
     lattice: &Lattice,
     cells: &[Cell],
     index: &CellIndex,
@@ -413,8 +504,7 @@ pub fn triangles(
     positions: &[Vec3],
     mode: Mode,
 ) -> Vec<[u32; 3]> {
-    let h = lattice.h;
-    cells
+    let quads: Vec<([u32; 4], DVec3)> = cells
         .par_iter()
         .flat_map_iter(|cell| {
             let mut out = Vec::new();
@@ -455,58 +545,82 @@ pub fn triangles(
                     dir[axis] = -1.0;
                     quad.reverse();
                 }
-                out.extend(split(shape, positions, quad, dir, mode, h));
+                out.push((quad, dir));
             }
             out
         })
+        .collect();
+    let delta = GRADIENT_STEP * lattice.h;
+    quads
+        .par_chunks(probe::CHUNK / 8)
+        .map_init(Probe::new, |probe, chunk| split_all(program, probe, positions, chunk, mode, delta))
+        .flatten_iter()
         .collect()
 }
 
-/// Splits a quad wound counter-clockwise around `dir` into two triangles.
-fn split(shape: &Shape, positions: &[Vec3], q: [u32; 4], dir: DVec3, mode: Mode, h: f32) -> [[u32; 3]; 2] {
-    let splits = [[[q[0], q[1], q[2]], [q[0], q[2], q[3]]], [[q[0], q[1], q[3]], [q[1], q[2], q[3]]]];
+/// Splits quads wound counter-clockwise around their `dir` into two
+/// triangles each. Of the two diagonals, one whose triangles both face
+/// along `dir`; where both do, in sharp mode the one whose triangles agree
+/// best with the field's normal at their centres (the diagonal that runs
+/// along a crease), in smooth mode the shorter.
+fn split_all(
+    program: &Program,
+    probe: &mut Probe,
+    positions: &[Vec3],
+    quads: &[([u32; 4], DVec3)],
+    mode: Mode,
+    delta: f32,
+) -> Vec<[u32; 3]> {
     let p = |i: u32| positions[i as usize].as_dvec3();
     let normal = |t: [u32; 3]| (p(t[1]) - p(t[0])).cross(p(t[2]) - p(t[0]));
-    let facing = |s: &[[u32; 3]; 2]| s.iter().map(|&t| normal(t).dot(dir)).fold(f64::INFINITY, f64::min);
-    let valid: Vec<usize> = (0..2).filter(|&i| facing(&splits[i]) > 0.0).collect();
-    let best = match valid[..] {
-        [only] => only,
-        [_, _] => match mode {
-            // The split whose triangles agree best with the field's normal
-            // at their centres: the diagonal that runs along a crease.
-            Mode::Sharp => {
-                let score = |s: &[[u32; 3]; 2]| {
-                    s.iter()
-                        .map(|&t| {
-                            let c = ((p(t[0]) + p(t[1]) + p(t[2])) / 3.0).as_vec3();
-                            let g = shape.gradient(c, GRADIENT_STEP * h).as_dvec3().normalize_or_zero();
-                            normal(t).normalize_or_zero().dot(g)
-                        })
+    let splits = |q: [u32; 4]| [[[q[0], q[1], q[2]], [q[0], q[2], q[3]]], [[q[0], q[1], q[3]], [q[1], q[2], q[3]]]];
+    let facing = |s: &[[u32; 3]; 2], dir: DVec3| s.iter().map(|&t| normal(t).dot(dir)).fold(f64::INFINITY, f64::min);
+    // None: both diagonals are valid and the field decides.
+    let choice: Vec<Option<usize>> = quads
+        .iter()
+        .map(|&(q, dir)| {
+            let s = splits(q);
+            let (f0, f1) = (facing(&s[0], dir), facing(&s[1], dir));
+            match (f0 > 0.0, f1 > 0.0) {
+                (true, false) => Some(0),
+                (false, true) => Some(1),
+                (true, true) => match mode {
+                    Mode::Sharp => None,
+                    Mode::Smooth => {
+                        Some(usize::from(p(q[1]).distance_squared(p(q[3])) < p(q[0]).distance_squared(p(q[2]))))
+                    }
+                },
+                (false, false) => Some(usize::from(f1 > f0)),
+            }
+        })
+        .collect();
+    // The centres of the four candidate triangles of each undecided quad.
+    let centre = |t: [u32; 3]| ((p(t[0]) + p(t[1]) + p(t[2])) / 3.0).as_vec3();
+    let centres = quads
+        .iter()
+        .zip(&choice)
+        .filter(|(_, c)| c.is_none())
+        .flat_map(|(&(q, _), _)| splits(q).into_iter().flatten().map(centre));
+    let mut grads = Vec::new();
+    probe.values_and_gradients(program, centres, delta, &mut grads);
+    let mut g = grads.chunks_exact(4);
+    quads
+        .iter()
+        .zip(choice)
+        .flat_map(|(&(q, _), c)| {
+            let s = splits(q);
+            let best = c.unwrap_or_else(|| {
+                let g = g.next().expect("one gradient per candidate triangle");
+                let score = |k: usize| {
+                    (0..2)
+                        .map(|j| normal(s[k][j]).normalize_or_zero().dot(g[2 * k + j].1.as_dvec3().normalize_or_zero()))
                         .fold(f64::INFINITY, f64::min)
                 };
-                if score(&splits[1]) > score(&splits[0]) {
-                    1
-                } else {
-                    0
-                }
-            }
-            Mode::Smooth => {
-                if p(q[1]).distance_squared(p(q[3])) < p(q[0]).distance_squared(p(q[2])) {
-                    1
-                } else {
-                    0
-                }
-            }
-        },
-        _ => {
-            if facing(&splits[1]) > facing(&splits[0]) {
-                1
-            } else {
-                0
-            }
-        }
-    };
-    splits[best]
+                usize::from(score(1) > score(0))
+            });
+            s[best]
+        })
+        .collect()
 }
 
 #[cfg(test)]

@@ -53,6 +53,7 @@
 //! ```
 
 pub mod contour;
+pub mod probe;
 pub mod qef;
 pub mod sparse;
 pub mod topology;
@@ -231,20 +232,28 @@ fn mesh_on(shape: &Shape, lattice: &Lattice, mode: Mode, progress: &(impl Fn(usi
     let (cells, search) = sparse::surface_cells(&clipped_shape, &program, lattice, progress);
     let t_search = start.elapsed();
     let index: contour::CellIndex = cells.iter().enumerate().map(|(i, c)| (sparse::key(c.index), i as u32)).collect();
-    let (positions, info) = contour::vertices(&clipped_shape, &program, lattice, &cells, &index, mode);
+    let (positions, info) = contour::vertices(&program, lattice, &cells, &index, mode);
     let t_vertices = start.elapsed();
-    let triangles = contour::triangles(&clipped_shape, lattice, &cells, &index, &info, &positions, mode);
+    let triangles = contour::triangles(&program, lattice, &cells, &index, &info, &positions, mode);
     let t_faces = start.elapsed();
     let delta = contour::GRADIENT_STEP * lattice.h;
-    let normals = positions.par_iter().map(|&p| clipped_shape.gradient(p, delta).normalize_or_zero()).collect();
-    // Colours and the clipping test both need the original shape's sample.
-    let samples: Vec<_> = positions.par_iter().map(|&p| shape.sample(p)).collect();
-    let colors = samples
-        .iter()
-        .any(|s| s.material.is_some())
-        .then(|| samples.iter().map(|s| s.material.unwrap_or_default().color).collect());
-    let clipped = positions.iter().zip(&samples).any(|(&p, s)| s.distance < box_shape.distance(p) - 0.01 * lattice.h);
-    let mesh = TriangleMesh { positions, normals, colors, triangles };
+    let normals =
+        probe::gradients(&program, &positions, delta).into_iter().map(|(_, g)| g.normalize_or_zero()).collect();
+    // Colours need the original shape's materials, and the clipping test
+    // its distance.
+    let colors = has_material(shape).then(|| {
+        let samples: Vec<_> = positions.par_iter().map(|&p| shape.sample(p)).collect();
+        samples
+            .iter()
+            .any(|s| s.material.is_some())
+            .then(|| samples.iter().map(|s| s.material.unwrap_or_default().color).collect())
+    });
+    let unclipped = Program::compile(shape);
+    let distance = probe::values(&unclipped, &positions);
+    let box_program = Program::compile(&box_shape);
+    let to_box = probe::values(&box_program, &positions);
+    let clipped = distance.iter().zip(&to_box).any(|(&d, &b)| d < b - 0.01 * lattice.h);
+    let mesh = TriangleMesh { positions, normals, colors: colors.flatten(), triangles };
     let stats = MeshStats {
         bounds: Aabb::new(lattice.min, lattice.point(lattice.cells)),
         cell_size: lattice.h,
@@ -256,4 +265,9 @@ fn mesh_on(shape: &Shape, lattice: &Lattice, mode: Mode, progress: &(impl Fn(usi
         elapsed: start.elapsed(),
     };
     MeshOutput { mesh, stats }
+}
+
+/// Whether any part of `shape` has a material.
+fn has_material(shape: &Shape) -> bool {
+    matches!(shape.node(), spheretrace_core::Node::Material { .. }) || shape.children().into_iter().any(has_material)
 }
