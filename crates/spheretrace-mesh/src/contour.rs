@@ -167,7 +167,7 @@ pub fn vertices(
         })
         .collect();
     let mut n = 0u32;
-    let info = per_cell
+    let info: Vec<CellVertices> = per_cell
         .iter()
         .map(|(patches, v)| {
             let first = n;
@@ -182,7 +182,79 @@ pub fn vertices(
         .collect();
     let mut positions: Vec<Vec3> = per_cell.into_iter().flat_map(|(_, v)| v).collect();
     project(program, lattice.h, &mut positions, &origins);
+    retry_far(program, lattice, cells, &info, &mut positions, |cell, e| lookup(cell, e));
     (positions, info)
+}
+
+/// A vertex further than this fraction of a cell from the surface after
+/// [`project`] is tried again from other starts ([`retry_far`]).
+const RETRY: f32 = 0.01;
+
+/// Vertices that the QEF and Newton leave off the surface (a feature
+/// thinner than the cell, where a misleading plane or the cell's walls stop
+/// the steps) are tried again from the patch's mass point and from each of
+/// its crossings, moved just inside the cell, and the candidate nearest the
+/// surface is kept.
+fn retry_far(
+    program: &Program,
+    lattice: &Lattice,
+    cells: &[Cell],
+    info: &[CellVertices],
+    positions: &mut [Vec3],
+    lookup: impl Fn(&Cell, usize) -> Crossing,
+) {
+    let h = lattice.h;
+    let d = probe::values(program, positions);
+    let m = MARGIN as f64;
+    let (mut owner, mut starts, mut origins) = (Vec::new(), Vec::new(), Vec::new());
+    let mut best: Vec<(usize, f32)> = Vec::new();
+    for (v, &dv) in d.iter().enumerate() {
+        if dv.abs() <= RETRY * h || !dv.is_finite() {
+            continue;
+        }
+        // The cell holding vertex v: every cell has at least one patch.
+        let ci = info.partition_point(|c| c.first as usize <= v) - 1;
+        let cell = &cells[ci];
+        let patch = (v - info[ci].first as usize) as u8;
+        let crossings = patch_crossings(&info[ci].patches, patch, |e| lookup(cell, e));
+        let mass = crossings.iter().map(|c| c.0).sum::<DVec3>() / crossings.len().max(1) as f64;
+        let origin = lattice.point(cell.index);
+        for x in std::iter::once(mass).chain(crossings.iter().map(|c| c.0)) {
+            owner.push(best.len());
+            starts.push(origin + x.clamp(DVec3::splat(m), DVec3::splat(1.0 - m)).as_vec3() * h);
+            origins.push(origin);
+        }
+        best.push((v, dv.abs()));
+    }
+    if starts.is_empty() {
+        return;
+    }
+    project(program, h, &mut starts, &origins);
+    let dc = probe::values(program, &starts);
+    for ((&o, &x), &dx) in owner.iter().zip(&starts).zip(&dc) {
+        let (v, err) = &mut best[o];
+        if dx.abs() < *err {
+            *err = dx.abs();
+            positions[*v] = x;
+        }
+    }
+}
+
+/// The crossings on the edges of patch `p` of a cell, in cell units
+/// (`[0, 1]³`), with their unit normals; `crossing(e)` gives the crossing
+/// on edge `e`.
+fn patch_crossings(patches: &Patches, p: u8, crossing: impl Fn(usize) -> Crossing) -> Vec<(DVec3, DVec3)> {
+    let mut crossings: Vec<(DVec3, DVec3)> = Vec::with_capacity(12);
+    for e in (0..12).filter(|&e| patches.of_edge[e] == p) {
+        let (a, b) = edge_corners(e);
+        let c = crossing(e);
+        let t = if c.t.is_finite() { c.t as f64 } else { 0.5 };
+        let (oa, ob) = (corner_offset(a), corner_offset(b));
+        let pa = DVec3::new(oa[0] as f64, oa[1] as f64, oa[2] as f64);
+        let pb = DVec3::new(ob[0] as f64, ob[1] as f64, ob[2] as f64);
+        crossings.push((pa + (pb - pa) * t, c.normal.as_dvec3()));
+    }
+    crossings
 }
 
 /// Pulls each vertex onto the surface by Newton steps kept inside its cell
@@ -462,16 +534,7 @@ fn place(
     let origin = lattice.point(cell.index);
     let h = lattice.h;
     // Crossings in cell units, [0, 1]³, with their normals.
-    let mut crossings: Vec<(DVec3, DVec3)> = Vec::with_capacity(12);
-    for e in (0..12).filter(|&e| patches.of_edge[e] == p) {
-        let (a, b) = edge_corners(e);
-        let c = crossing(e);
-        let t = if c.t.is_finite() { c.t as f64 } else { 0.5 };
-        let (oa, ob) = (corner_offset(a), corner_offset(b));
-        let pa = DVec3::new(oa[0] as f64, oa[1] as f64, oa[2] as f64);
-        let pb = DVec3::new(ob[0] as f64, ob[1] as f64, ob[2] as f64);
-        crossings.push((pa + (pb - pa) * t, c.normal.as_dvec3()));
-    }
+    let crossings = patch_crossings(patches, p, crossing);
     let mass = crossings.iter().map(|c| c.0).sum::<DVec3>() / crossings.len().max(1) as f64;
     let to_world = |x: DVec3| origin + x.as_vec3() * h;
     let start = match mode {

@@ -25,8 +25,12 @@
 //! 4. **Vertices.** Each cell gets one vertex per surface patch through it
 //!    ([`contour`]): in sharp mode the minimiser of the quadratic error
 //!    function of the tangent planes at its edge crossings ([`qef`]), in
-//!    smooth mode the mass point of the crossings pulled onto the surface.
-//!    Either way the vertex is clamped to stay strictly inside its cell.
+//!    smooth mode the mass point of the crossings, either way clamped to
+//!    stay strictly inside its cell and pulled onto the surface by Newton
+//!    steps that stay inside it. A vertex still more than a hundredth of a
+//!    cell off the surface (a feature thinner than the cell) is tried again
+//!    from the mass point and from each crossing, and the start that ends
+//!    nearest the surface wins.
 //! 5. **Faces.** One quad per sign-changing edge joins the vertices of its
 //!    four cells, wound counter-clockwise seen from outside, and is split
 //!    into two triangles along a diagonal that keeps both facing outwards.
@@ -40,6 +44,10 @@
 //!
 //! Everything runs in parallel with rayon and the result does not depend on
 //! the thread count: blocks, cells and quads are kept in a fixed order.
+//! After the search, the field is evaluated in SIMD batches of the compiled
+//! program ([`probe`]): the root searches on the edges, the Newton steps,
+//! the normals (central differences) and the choice of each quad's
+//! diagonal advance in lockstep over a few hundred points at a time.
 //!
 //! ```
 //! use spheretrace_core::sphere;

@@ -1,6 +1,6 @@
 //! Every example scene, in both modes, meshes to a closed, edge-manifold,
 //! consistently outward-wound mesh without degenerate triangles, whose
-//! vertices lie within a tenth of a cell of the surface.
+//! vertices lie within a twentieth of a cell of the surface.
 //!
 //! Most examples stand on an infinite ground plane, so they are meshed over
 //! a fixed box ([`UNBOUNDED_BOX`]) and the mesher closes them at its faces;
@@ -22,12 +22,13 @@ const RESOLUTION: usize = 48;
 /// inside it, and it cuts a slab out of the ground.
 const UNBOUNDED_BOX: (Vec3, Vec3) = (Vec3::new(-4.0, -0.5, -4.0), Vec3::new(4.0, 4.0, 4.0));
 
-/// Known shortfalls at [`RESOLUTION`]: `(scene, the largest vertex error
-/// in cells)`. These scenes have features smaller than a cell (cone tips,
-/// thin posts and shells, small bollards), where a vertex that stays inside
-/// its cell cannot always reach the surface.
-const KNOWN: [(&str, f32); 4] =
-    [("primitives.rhai", 0.25), ("repetition.rhai", 0.12), ("shells.rhai", 0.15), ("showcase.rhai", 0.35)];
+/// The largest vertex error allowed, in cells: half the tenth of a cell
+/// that the mesher promises, so that a regression shows before it breaks
+/// the promise. Features smaller than a cell (cone tips, thin posts and
+/// shells, small bollards) are the hard cases: there the QEF point and its
+/// projection can stop on a cell wall, and the retry from the mass point
+/// and the crossings is what brings the vertex back to the surface.
+const MAX_ERROR: f32 = 0.05;
 
 fn examples() -> Vec<PathBuf> {
     let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples");
@@ -53,7 +54,6 @@ fn every_example_meshes_watertight_in_both_modes() {
             let label = format!("{name} {}", mode.name());
             let result = std::panic::catch_unwind(|| {
                 let out = run(&scene.shape, bounds, RESOLUTION, mode);
-                let max_err = KNOWN.iter().find(|k| k.0 == name).map_or(0.1, |k| k.1);
                 // shells.rhai here had 18 edges with four triangles before
                 // ambiguous faces were resolved per face pair.
                 let topo = assert_sound(&label, &out);
@@ -63,7 +63,7 @@ fn every_example_meshes_watertight_in_both_modes() {
                     out.mesh.positions.len(),
                     out.mesh.triangles.len()
                 );
-                assert!(err <= max_err, "{label}: a vertex {err:.3} cells off the surface");
+                assert!(err <= MAX_ERROR, "{label}: a vertex {err:.3} cells off the surface");
             });
             if result.is_err() {
                 failures.push(label);
