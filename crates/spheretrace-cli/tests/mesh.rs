@@ -161,3 +161,58 @@ fn mesh_round_trip_through_import_renders_like_the_scene() {
     assert!(hits > 5000, "the scene covers the frame: {hits} hits");
     assert!(share >= 0.99, "hit masks agree on only {:.3}%", 100.0 * share);
 }
+
+/// The files of `dir`, sorted.
+fn names_in(dir: &Path) -> Vec<String> {
+    let mut v: Vec<String> =
+        std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    v.sort();
+    v
+}
+
+/// Starts `spheretrace mesh` on a big resolution in `dir`, waits until
+/// `ready(dir)` or 60 s, sends SIGINT and returns the exit code.
+fn interrupt_mesh(dir: &Path, scene: &Path, resolution: &str, ready: impl Fn(&Path) -> bool) -> Option<i32> {
+    use std::process::{Command, Stdio};
+    use std::time::{Duration, Instant};
+    let mut child = Command::new(env!("CARGO_BIN_EXE_spheretrace"))
+        .args(["mesh", s(scene), "-o", "out.stl", "--resolution", resolution, "--quiet"])
+        .current_dir(dir)
+        .stderr(Stdio::null())
+        .spawn()
+        .unwrap();
+    let start = Instant::now();
+    while start.elapsed() < Duration::from_secs(60) && !ready(dir) {
+        assert!(child.try_wait().unwrap().is_none(), "the mesh finished before it could be interrupted");
+        std::thread::sleep(Duration::from_micros(200));
+    }
+    assert!(ready(dir), "not ready within 60 s");
+    let sent = std::process::Command::new("kill").args(["-INT", &child.id().to_string()]).status().unwrap();
+    assert!(sent.success());
+    child.wait().unwrap().code()
+}
+
+#[test]
+fn ctrl_c_while_meshing_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "piece.rhai", PIECE);
+    let started = std::time::Instant::now();
+    let code = interrupt_mesh(dir.path(), &scene, "2048", |_| started.elapsed().as_millis() > 700);
+    assert_eq!(code, Some(130));
+    assert_eq!(names_in(dir.path()), ["piece.rhai"]);
+}
+
+#[test]
+fn ctrl_c_while_writing_leaves_no_file() {
+    let dir = tempfile::tempdir().unwrap();
+    let scene = write(dir.path(), "piece.rhai", PIECE);
+    // A temporary holding data: the mesh is being written.
+    let writing = |d: &Path| {
+        names_in(d)
+            .iter()
+            .any(|f| f.contains(".spheretrace-tmp.") && std::fs::metadata(d.join(f)).is_ok_and(|m| m.len() > 0))
+    };
+    let code = interrupt_mesh(dir.path(), &scene, "160", writing);
+    assert_eq!(code, Some(130));
+    assert_eq!(names_in(dir.path()), ["piece.rhai"]);
+}
