@@ -621,11 +621,16 @@ pub fn triangles(
         .collect()
 }
 
+/// The cosine of the angle between a quad's two halves above which sharp
+/// mode treats it as flat (about 8°).
+const FLAT_QUAD: f64 = 0.99;
+
 /// Splits quads wound counter-clockwise around their `dir` into two
 /// triangles each. Of the two diagonals, one whose triangles both face
 /// along `dir`; where both do, in sharp mode the one whose triangles agree
 /// best with the field's normal at their centres (the diagonal that runs
-/// along a crease), in smooth mode the shorter.
+/// along a crease) unless the quad is nearly flat, and otherwise the
+/// shorter.
 fn split_all(
     program: &Program,
     probe: &mut Probe,
@@ -647,12 +652,18 @@ fn split_all(
             match (f0 > 0.0, f1 > 0.0) {
                 (true, false) => Some(0),
                 (false, true) => Some(1),
-                (true, true) => match mode {
-                    Mode::Sharp => None,
-                    Mode::Smooth => {
-                        Some(usize::from(p(q[1]).distance_squared(p(q[3])) < p(q[0]).distance_squared(p(q[2]))))
+                (true, true) => {
+                    let shorter = usize::from(p(q[1]).distance_squared(p(q[3])) < p(q[0]).distance_squared(p(q[2])));
+                    // A nearly flat quad (its halves within about 8° of
+                    // each other, below the QEF's crease angle) has no
+                    // crease to follow: the shorter diagonal, without
+                    // evaluating the field.
+                    let flat = normal(s[0][0]).normalize_or_zero().dot(normal(s[0][1]).normalize_or_zero()) > FLAT_QUAD;
+                    match mode {
+                        Mode::Sharp if !flat => None,
+                        _ => Some(shorter),
                     }
-                },
+                }
                 (false, false) => Some(usize::from(f1 > f0)),
             }
         })

@@ -4,6 +4,7 @@
 //! sign-changing edge.
 
 use std::collections::HashMap;
+use std::hash::{BuildHasherDefault, Hasher};
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use glam::Vec3;
@@ -47,6 +48,35 @@ impl Lattice {
 pub fn key(c: [u32; 3]) -> u64 {
     (c[2] as u64) << 42 | (c[1] as u64) << 21 | c[0] as u64
 }
+
+/// Hashes cell keys ([`key`]) with the splitmix64 finaliser: two
+/// multiplications instead of SipHash's rounds, with every bit of the key
+/// reaching the low bits that pick a bucket. Keys come from the lattice,
+/// not from an adversary.
+#[derive(Clone, Copy, Default)]
+pub struct KeyHasher(u64);
+
+impl Hasher for KeyHasher {
+    fn finish(&self) -> u64 {
+        self.0
+    }
+
+    fn write(&mut self, bytes: &[u8]) {
+        for &b in bytes {
+            self.write_u64(self.0 ^ b as u64);
+        }
+    }
+
+    fn write_u64(&mut self, x: u64) {
+        let mut z = x ^ self.0.rotate_left(5);
+        z = (z ^ (z >> 30)).wrapping_mul(0xbf58_476d_1ce4_e5b9);
+        z = (z ^ (z >> 27)).wrapping_mul(0x94d0_49bb_1331_11eb);
+        self.0 = z ^ (z >> 31);
+    }
+}
+
+/// A map from cell keys ([`key`]).
+pub type KeyMap<V> = HashMap<u64, V, BuildHasherDefault<KeyHasher>>;
 
 /// The largest cell count along an axis that [`key`] can hold.
 pub const MAX_CELLS: u32 = 1 << 21;
@@ -264,7 +294,7 @@ pub fn cells_around(cell: [u32; 3], e: usize) -> [[i64; 3]; 4] {
 fn close(program: &Program, lattice: &Lattice, cells: &mut Vec<Cell>) -> usize {
     let mut added = 0;
     loop {
-        let known: HashMap<u64, ()> = cells.iter().map(|c| (key(c.index), ())).collect();
+        let known: KeyMap<()> = cells.iter().map(|c| (key(c.index), ())).collect();
         let mut missing: Vec<[u32; 3]> = cells
             .par_iter()
             .flat_map_iter(|cell| {
