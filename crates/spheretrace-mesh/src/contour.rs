@@ -157,30 +157,27 @@ pub fn vertices(
         index.get(&key(owner)).map_or(Crossing::NONE, |&i| crossings[i as usize][axis])
     };
     let all = resolve_double_passes(lattice, cells, index);
-    let per_cell: Vec<(Patches, Vec<Vec3>)> = cells
+    let mut n = 0u32;
+    let info: Vec<CellVertices> = all
+        .iter()
+        .map(|&patches| {
+            let first = n;
+            n += patches.count as u32;
+            CellVertices { patches, first }
+        })
+        .collect();
+    let mut positions: Vec<Vec3> = cells
         .par_iter()
         .zip(&all)
-        .map(|(cell, &patches)| {
-            let verts =
-                (0..patches.count).map(|p| place(lattice, cell, &patches, p, mode, |e| lookup(cell, e))).collect();
-            (patches, verts)
+        .flat_map_iter(|(cell, patches)| {
+            (0..patches.count).map(move |p| place(lattice, cell, patches, p, mode, |e| lookup(cell, e)))
         })
         .collect();
-    let mut n = 0u32;
-    let info: Vec<CellVertices> = per_cell
+    let origins: Vec<Vec3> = cells
         .iter()
-        .map(|(patches, v)| {
-            let first = n;
-            n += v.len() as u32;
-            CellVertices { patches: *patches, first }
-        })
+        .zip(&all)
+        .flat_map(|(c, p)| std::iter::repeat_n(lattice.point(c.index), p.count as usize))
         .collect();
-    let origins: Vec<Vec3> = per_cell
-        .iter()
-        .zip(cells)
-        .flat_map(|((_, v), c)| std::iter::repeat_n(lattice.point(c.index), v.len()))
-        .collect();
-    let mut positions: Vec<Vec3> = per_cell.into_iter().flat_map(|(_, v)| v).collect();
     project(program, lattice.h, &mut positions, &origins);
     retry_far(program, lattice, cells, &info, &mut positions, |cell, e| lookup(cell, e));
     (positions, info)
@@ -243,8 +240,8 @@ fn retry_far(
 /// The crossings on the edges of patch `p` of a cell, in cell units
 /// (`[0, 1]³`), with their unit normals; `crossing(e)` gives the crossing
 /// on edge `e`.
-fn patch_crossings(patches: &Patches, p: u8, crossing: impl Fn(usize) -> Crossing) -> Vec<(DVec3, DVec3)> {
-    let mut crossings: Vec<(DVec3, DVec3)> = Vec::with_capacity(12);
+fn patch_crossings(patches: &Patches, p: u8, crossing: impl Fn(usize) -> Crossing) -> Crossings {
+    let mut out = Crossings { at: [(DVec3::ZERO, DVec3::ZERO); 12], len: 0 };
     for e in (0..12).filter(|&e| patches.of_edge[e] == p) {
         let (a, b) = edge_corners(e);
         let c = crossing(e);
@@ -252,9 +249,25 @@ fn patch_crossings(patches: &Patches, p: u8, crossing: impl Fn(usize) -> Crossin
         let (oa, ob) = (corner_offset(a), corner_offset(b));
         let pa = DVec3::new(oa[0] as f64, oa[1] as f64, oa[2] as f64);
         let pb = DVec3::new(ob[0] as f64, ob[1] as f64, ob[2] as f64);
-        crossings.push((pa + (pb - pa) * t, c.normal.as_dvec3()));
+        out.at[out.len] = (pa + (pb - pa) * t, c.normal.as_dvec3());
+        out.len += 1;
     }
-    crossings
+    out
+}
+
+/// A patch's crossings (at most one per edge of the cell), without a heap
+/// allocation per vertex.
+struct Crossings {
+    at: [(DVec3, DVec3); 12],
+    len: usize,
+}
+
+impl std::ops::Deref for Crossings {
+    type Target = [(DVec3, DVec3)];
+
+    fn deref(&self) -> &[(DVec3, DVec3)] {
+        &self.at[..self.len]
+    }
 }
 
 /// Pulls each vertex onto the surface by Newton steps kept inside its cell
@@ -539,7 +552,11 @@ fn place(
     let to_world = |x: DVec3| origin + x.as_vec3() * h;
     let start = match mode {
         Mode::Sharp => {
-            let planes: Vec<(DVec3, DVec3)> = crossings.iter().copied().filter(|c| c.1 != DVec3::ZERO).collect();
+            let mut planes = Crossings { at: [(DVec3::ZERO, DVec3::ZERO); 12], len: 0 };
+            for &c in crossings.iter().filter(|c| c.1 != DVec3::ZERO) {
+                planes.at[planes.len] = c;
+                planes.len += 1;
+            }
             let x = qef::solve(&planes, mass);
             if x.is_finite() {
                 x
