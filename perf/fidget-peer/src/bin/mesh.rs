@@ -369,7 +369,17 @@ fn main() {
             for (threads, fpool, pool) in &pools {
                 // One untimed round of each, then the timed rounds interleaved.
                 let f_mesh = fidget_mesh(&fid, &m, depth, fpool.as_ref());
-                let o_mesh = pool.install(|| mesh(&ours, &options, &|_, _| {}).expect("mesh")).mesh;
+                let o_out = pool.install(|| mesh(&ours, &options, &|_, _| {}).expect("mesh"));
+                let p = o_out.stats.phases;
+                eprintln!(
+                    "  ours, {}: search {:.1} ms, vertices {:.1} ms, faces {:.1} ms, normals and colours {:.1} ms",
+                    m.name,
+                    ms(p.search),
+                    ms(p.vertices),
+                    ms(p.faces),
+                    ms(o_out.stats.elapsed - p.search - p.vertices - p.faces)
+                );
+                let o_mesh = o_out.mesh;
                 let (mut tf, mut to) = (Vec::new(), Vec::new());
                 for _ in 0..o.reps {
                     let t = Instant::now();
