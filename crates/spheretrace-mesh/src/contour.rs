@@ -498,39 +498,41 @@ pub type CellIndex = std::collections::HashMap<u64, u32>;
 /// though four cells use each.
 fn edge_crossings(program: &Program, lattice: &Lattice, cells: &[Cell], mode: Mode) -> Vec<[Crossing; 3]> {
     let h = lattice.h;
-    let mut searches = Vec::new();
-    for cell in cells {
-        for axis in 0..3 {
-            let e = axis * 4 + 3;
-            if cell.edge_crosses(e) {
-                let (a, b) = edge_corners(e);
-                let corner = |c: usize| {
-                    let o = corner_offset(c);
-                    lattice.point([cell.index[0] + o[0], cell.index[1] + o[1], cell.index[2] + o[2]])
-                };
-                searches.push(RootSearch::new(corner(a), corner(b), cell.d[a], cell.d[b]));
-            }
-        }
-    }
-    let found: Vec<Crossing> = searches
-        .par_chunks_mut(probe::CHUNK / 8)
+    // A few hundred cells at a time, so that the searches' state is held
+    // for one chunk per thread, not for the whole mesh.
+    cells
+        .par_chunks(probe::CHUNK / 8)
         .map_init(Probe::new, |probe, chunk| {
-            crossings_of(program, probe, chunk, ROOT_TOLERANCE * h, GRADIENT_STEP * h, mode)
+            let mut searches = Vec::with_capacity(chunk.len() * 3);
+            for cell in chunk {
+                for axis in 0..3 {
+                    let e = axis * 4 + 3;
+                    if cell.edge_crosses(e) {
+                        let (a, b) = edge_corners(e);
+                        let corner = |c: usize| {
+                            let o = corner_offset(c);
+                            lattice.point([cell.index[0] + o[0], cell.index[1] + o[1], cell.index[2] + o[2]])
+                        };
+                        searches.push(RootSearch::new(corner(a), corner(b), cell.d[a], cell.d[b]));
+                    }
+                }
+            }
+            let found = crossings_of(program, probe, &mut searches, ROOT_TOLERANCE * h, GRADIENT_STEP * h, mode);
+            let mut next = found.into_iter();
+            chunk
+                .iter()
+                .map(|cell| {
+                    std::array::from_fn(|axis| {
+                        if cell.edge_crosses(axis * 4 + 3) {
+                            next.next().unwrap_or(Crossing::NONE)
+                        } else {
+                            Crossing::NONE
+                        }
+                    })
+                })
+                .collect::<Vec<[Crossing; 3]>>()
         })
         .flatten_iter()
-        .collect();
-    let mut next = found.into_iter();
-    cells
-        .iter()
-        .map(|cell| {
-            std::array::from_fn(|axis| {
-                if cell.edge_crosses(axis * 4 + 3) {
-                    next.next().unwrap_or(Crossing::NONE)
-                } else {
-                    Crossing::NONE
-                }
-            })
-        })
         .collect()
 }
 
@@ -584,56 +586,62 @@ pub fn triangles(
     positions: &[Vec3],
     mode: Mode,
 ) -> Vec<[u32; 3]> {
-    let quads: Vec<([u32; 4], DVec3)> = cells
-        .par_iter()
-        .flat_map_iter(|cell| {
-            let mut out = Vec::new();
-            for axis in 0..3 {
-                let e = axis * 4 + 3;
-                if !cell.edge_crosses(e) {
-                    continue;
-                }
-                let around = cells_around(cell.index, e);
-                // The edge's index in each of the four cells: its bits
-                // along u and v flip with the side the cell is on.
-                let edge_in = [e, axis * 4 + 2, axis * 4, axis * 4 + 1];
-                let mut quad = [0u32; 4];
-                let mut complete = true;
-                for (slot, (n, &ne)) in around.iter().zip(&edge_in).enumerate() {
-                    let found = lattice.contains_cell(*n).then(|| index.get(&key(n.map(|x| x as u32)))).flatten();
-                    let Some(&i) = found else {
-                        complete = false;
-                        break;
-                    };
-                    let CellVertices { patches, first } = info[i as usize];
-                    if patches.of_edge[ne] == NONE {
-                        complete = false;
-                        break;
-                    }
-                    quad[slot] = first + patches.of_edge[ne] as u32;
-                }
-                if !complete {
-                    continue;
-                }
-                let (a, _) = edge_corners(e);
-                // Counter-clockwise around +axis as listed; reversed when the
-                // edge runs from outside to inside.
-                let mut dir = DVec3::ZERO;
-                if inside(cell.d[a]) {
-                    dir[axis] = 1.0;
-                } else {
-                    dir[axis] = -1.0;
-                    quad.reverse();
-                }
-                out.push((quad, dir));
-            }
-            out
-        })
-        .collect();
     let delta = GRADIENT_STEP * lattice.h;
-    quads
+    // A few hundred cells at a time: their quads, then their triangles, so
+    // that only one chunk's quads per thread are held at once.
+    let quads_of = |cell: &Cell, out: &mut Vec<([u32; 4], DVec3)>| {
+        for axis in 0..3 {
+            let e = axis * 4 + 3;
+            if !cell.edge_crosses(e) {
+                continue;
+            }
+            let around = cells_around(cell.index, e);
+            // The edge's index in each of the four cells: its bits
+            // along u and v flip with the side the cell is on.
+            let edge_in = [e, axis * 4 + 2, axis * 4, axis * 4 + 1];
+            let mut quad = [0u32; 4];
+            let mut complete = true;
+            for (slot, (n, &ne)) in around.iter().zip(&edge_in).enumerate() {
+                let found = lattice.contains_cell(*n).then(|| index.get(&key(n.map(|x| x as u32)))).flatten();
+                let Some(&i) = found else {
+                    complete = false;
+                    break;
+                };
+                let CellVertices { patches, first } = info[i as usize];
+                if patches.of_edge[ne] == NONE {
+                    complete = false;
+                    break;
+                }
+                quad[slot] = first + patches.of_edge[ne] as u32;
+            }
+            if !complete {
+                continue;
+            }
+            let (a, _) = edge_corners(e);
+            // Counter-clockwise around +axis as listed; reversed when the
+            // edge runs from outside to inside.
+            let mut dir = DVec3::ZERO;
+            if inside(cell.d[a]) {
+                dir[axis] = 1.0;
+            } else {
+                dir[axis] = -1.0;
+                quad.reverse();
+            }
+            out.push((quad, dir));
+        }
+    };
+    cells
         .par_chunks(probe::CHUNK / 8)
-        .map_init(Probe::new, |probe, chunk| split_all(program, probe, positions, chunk, mode, delta))
+        .map_init(
+            || (Probe::new(), Vec::new()),
+            |(probe, quads), chunk| {
+                quads.clear();
+                for cell in chunk {
+                    quads_of(cell, quads);
+                }
+                split_all(program, probe, positions, quads, mode, delta)
+            },
+        )
         .flatten_iter()
         .collect()
 }
