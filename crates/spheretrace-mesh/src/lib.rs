@@ -25,8 +25,12 @@
 //! 4. **Vertices.** Each cell gets one vertex per surface patch through it
 //!    ([`contour`]): in sharp mode the minimiser of the quadratic error
 //!    function of the tangent planes at its edge crossings ([`qef`]), in
-//!    smooth mode the mass point of the crossings pulled onto the surface.
-//!    Either way the vertex is clamped to stay strictly inside its cell.
+//!    smooth mode the mass point of the crossings, either way clamped to
+//!    stay strictly inside its cell and pulled onto the surface by Newton
+//!    steps that stay inside it. A vertex still more than a hundredth of a
+//!    cell off the surface (a feature thinner than the cell) is tried again
+//!    from the mass point and from each crossing, and the start that ends
+//!    nearest the surface wins.
 //! 5. **Faces.** One quad per sign-changing edge joins the vertices of its
 //!    four cells, wound counter-clockwise seen from outside, and is split
 //!    into two triangles along a diagonal that keeps both facing outwards.
@@ -40,6 +44,10 @@
 //!
 //! Everything runs in parallel with rayon and the result does not depend on
 //! the thread count: blocks, cells and quads are kept in a fixed order.
+//! After the search, the field is evaluated in SIMD batches of the compiled
+//! program ([`probe`]): the root searches on the edges, the Newton steps,
+//! the normals (central differences) and the choice of each quad's
+//! diagonal advance in lockstep over a few hundred points at a time.
 //!
 //! ```
 //! use spheretrace_core::sphere;
@@ -53,6 +61,7 @@
 //! ```
 
 pub mod contour;
+pub mod probe;
 pub mod qef;
 pub mod sparse;
 pub mod topology;
@@ -231,20 +240,28 @@ fn mesh_on(shape: &Shape, lattice: &Lattice, mode: Mode, progress: &(impl Fn(usi
     let (cells, search) = sparse::surface_cells(&clipped_shape, &program, lattice, progress);
     let t_search = start.elapsed();
     let index: contour::CellIndex = cells.iter().enumerate().map(|(i, c)| (sparse::key(c.index), i as u32)).collect();
-    let (positions, info) = contour::vertices(&clipped_shape, &program, lattice, &cells, &index, mode);
+    let (positions, info) = contour::vertices(&program, lattice, &cells, &index, mode);
     let t_vertices = start.elapsed();
-    let triangles = contour::triangles(&clipped_shape, lattice, &cells, &index, &info, &positions, mode);
+    let triangles = contour::triangles(&program, lattice, &cells, &index, &info, &positions, mode);
     let t_faces = start.elapsed();
     let delta = contour::GRADIENT_STEP * lattice.h;
-    let normals = positions.par_iter().map(|&p| clipped_shape.gradient(p, delta).normalize_or_zero()).collect();
-    // Colours and the clipping test both need the original shape's sample.
-    let samples: Vec<_> = positions.par_iter().map(|&p| shape.sample(p)).collect();
-    let colors = samples
-        .iter()
-        .any(|s| s.material.is_some())
-        .then(|| samples.iter().map(|s| s.material.unwrap_or_default().color).collect());
-    let clipped = positions.iter().zip(&samples).any(|(&p, s)| s.distance < box_shape.distance(p) - 0.01 * lattice.h);
-    let mesh = TriangleMesh { positions, normals, colors, triangles };
+    let normals =
+        probe::gradients(&program, &positions, delta).into_iter().map(|(_, g)| g.normalize_or_zero()).collect();
+    // Colours need the original shape's materials, and the clipping test
+    // its distance.
+    let colors = has_material(shape).then(|| {
+        let samples: Vec<_> = positions.par_iter().map(|&p| shape.sample(p)).collect();
+        samples
+            .iter()
+            .any(|s| s.material.is_some())
+            .then(|| samples.iter().map(|s| s.material.unwrap_or_default().color).collect())
+    });
+    let unclipped = Program::compile(shape);
+    let distance = probe::values(&unclipped, &positions);
+    let box_program = Program::compile(&box_shape);
+    let to_box = probe::values(&box_program, &positions);
+    let clipped = distance.iter().zip(&to_box).any(|(&d, &b)| d < b - 0.01 * lattice.h);
+    let mesh = TriangleMesh { positions, normals, colors: colors.flatten(), triangles };
     let stats = MeshStats {
         bounds: Aabb::new(lattice.min, lattice.point(lattice.cells)),
         cell_size: lattice.h,
@@ -256,4 +273,9 @@ fn mesh_on(shape: &Shape, lattice: &Lattice, mode: Mode, progress: &(impl Fn(usi
         elapsed: start.elapsed(),
     };
     MeshOutput { mesh, stats }
+}
+
+/// Whether any part of `shape` has a material.
+fn has_material(shape: &Shape) -> bool {
+    matches!(shape.node(), spheretrace_core::Node::Material { .. }) || shape.children().into_iter().any(has_material)
 }
