@@ -5,7 +5,8 @@
 //! occlusion, supersampling, AOVs and a tiled, deterministic parallel image
 //! loop.
 //!
-//! The pipeline reads as the module list: [`scene`] (what to render) →
+//! The pipeline reads as the module list: [`scene`] (what to render, the
+//! [`spheretrace_model`] crate) →
 //! [`camera`] (primary rays) → [`march`] (sphere tracing; [`packet`] marches
 //! eight primary rays at a time with SIMD) → [`shade`]
 //! (normals, lights, shadows) → [`render`](mod@render) (tiles, samples, threads) →
@@ -31,7 +32,6 @@ pub mod march;
 pub mod output;
 pub mod packet;
 pub mod render;
-pub mod scene;
 pub mod scenes;
 pub mod shade;
 #[cfg(test)]
@@ -40,5 +40,8 @@ mod test_rng;
 pub use camera::{Ray, RayGenerator};
 pub use frame::{Aov, Channels, Frame};
 pub use render::{render, render_geometry, Progress, RenderError, RenderOptions, RenderStats};
-pub use scene::*;
 pub use scenes::{builtin, builtin_names, lattice_shape, many_shape};
+/// The scene model ([`spheretrace_model`]), under the paths it has always
+/// had here.
+pub use spheretrace_model as scene;
+pub use spheretrace_model::*;

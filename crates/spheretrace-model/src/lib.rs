@@ -1,7 +1,12 @@
+//! # spheretrace-model
+//!
 //! What to render: a shape, a camera, lights and settings.
 //!
-//! These are plain data types shared by the renderer, the built-in scenes,
-//! the scene-script front end and the CLI.
+//! These are plain data types shared by the renderers, the built-in scenes,
+//! the scene-script front end, the diagrams and the CLI. They say what an
+//! image shows, not how it is computed: the CPU sphere tracer
+//! (`spheretrace-render`) reads them, and re-exports them under its own
+//! paths.
 
 use glam::Vec3;
 use spheretrace_core::Shape;
@@ -117,7 +122,7 @@ pub struct Fog {
 pub struct Settings {
     /// Maximum steps of each primary or mirror ray, counted for an exact
     /// field: a field with Lipschitz bound `L > 1` gets `⌈L⌉` times as many
-    /// (at most 16 times, [`crate::march::PreparedField::step_scale`]).
+    /// (at most 16 times; the renderer's `PreparedField::step_scale`).
     pub max_steps: u32,
     pub max_distance: f32,
     pub epsilon: Epsilon,
@@ -155,7 +160,7 @@ pub enum MarchMode {
     /// 2014, "Enhanced Sphere Tracing"): steps of `ω·D/L` while the
     /// unbounding spheres of consecutive points overlap, and a plain step
     /// from the last safe point, with `ω = 1` from then on, when they do
-    /// not. See [`crate::march::RELAXATION`].
+    /// not. The renderer's `march::RELAXATION` is ω.
     Relaxed,
 }
 
@@ -185,7 +190,7 @@ pub enum Engine {
     Program,
     /// The compiled programs on packets of eight primary rays with SIMD
     /// evaluation and per-tile pruning of the objects
-    /// ([`crate::packet`]); shadows, ambient occlusion and reflections use
+    /// (the renderer's `packet` module); shadows, ambient occlusion and reflections use
     /// the programs one ray at a time. The fastest, and the default.
     #[default]
     Packet,
