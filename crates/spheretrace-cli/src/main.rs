@@ -103,12 +103,7 @@ fn run(hi: HiArgs) -> anyhow::Result<()> {
             Ok(out.flush()?)
         }
         HiArgs::Check(job) => {
-            let mut report = spheretrace_scene::check(&job.scene);
-            report.warnings.extend(job.load_warnings.iter().map(|w| spheretrace_scene::Warning {
-                path: String::new(),
-                message: w.replacen(": warning: ", ": ", 1),
-                count: 1,
-            }));
+            let report = spheretrace_scene::check_loaded(&job.scene, &job.load_warnings);
             let mut out = io::stdout().lock();
             writeln!(out, "scene: {}", job.scene_name)?;
             let text = report.to_string();

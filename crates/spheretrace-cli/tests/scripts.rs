@@ -372,3 +372,15 @@ fn check_and_render_warn_about_integer_division_and_zero_sizes() {
         assert!(err.contains("half.rhai:2: box(hx, hy, hz): `hy` is 0, so the shape has no volume"), "{err}");
     }
 }
+
+#[test]
+fn check_lists_a_zero_size_primitive_once() {
+    let dir = tempfile::tempdir().unwrap();
+    let half = write(dir.path(), "zero.rhai", "camera(#{ eye: [0, 0, 5] });\nsphere(0) | box(1, 1, 1)");
+    let r = spheretrace(&["check", s(&half)]);
+    assert!(r.status.success(), "{}", String::from_utf8_lossy(&r.stderr));
+    let out = String::from_utf8_lossy(&r.stdout);
+    assert_eq!(out.matches("no volume").count(), 1, "{out}");
+    assert!(out.contains("zero.rhai:2: sphere(radius): `radius` is 0"), "{out}");
+    assert!(out.contains("warnings:   1"), "{out}");
+}

@@ -152,6 +152,27 @@ pub fn check(scene: &Scene) -> CheckReport {
     }
 }
 
+/// The start of [`check`]'s warning about a primitive of size 0, after
+/// the primitive's name.
+const NO_VOLUME: &str = " with a size of 0 has no volume";
+
+/// [`check`] of a scene loaded from a script, with the loader's warnings
+/// (`load_warnings`, `FILE:LINE: warning: text` as [`crate::Loaded`] has
+/// them) listed after the report's own as `FILE:LINE: text`. The loader
+/// warns about every primitive of size 0 at its line (or about the integer
+/// division that made the size 0), so the tree's own warning about it is
+/// left out: each is listed once, with its location.
+pub fn check_loaded(scene: &Scene, load_warnings: &[String]) -> CheckReport {
+    let mut report = check(scene);
+    report.warnings.retain(|w| !w.message.contains(NO_VOLUME));
+    report.warnings.extend(load_warnings.iter().map(|w| Warning {
+        path: String::new(),
+        message: w.replacen(": warning: ", ": ", 1),
+        count: 1,
+    }));
+    report
+}
+
 const AXES: [&str; 3] = ["x", "y", "z"];
 
 fn node_warnings(s: &Shape, path: &str, add: &mut impl FnMut(&str, String)) {
@@ -232,7 +253,7 @@ fn node_warnings(s: &Shape, path: &str, add: &mut impl FnMut(&str, String)) {
             let b = s.bounds();
             if b.is_finite() && (b.max - b.min).min_element() <= 0.0 {
                 let what = node_name(s.node());
-                add(path, format!("{what} with a size of 0 has no volume: it draws nothing and cuts nothing"));
+                add(path, format!("{what}{NO_VOLUME}: it draws nothing and cuts nothing"));
             }
         }
         Node::Grid(g) => grid_warnings(g, path, add),

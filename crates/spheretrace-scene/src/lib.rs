@@ -58,7 +58,7 @@ use spheretrace_core::Shape;
 use spheretrace_render::Scene;
 
 pub use assets::{DEFAULT_MESH_RESOLUTION, MAX_MESH_RESOLUTION};
-pub use check::{check, CheckReport, Warning};
+pub use check::{check, check_loaded, CheckReport, Warning};
 pub use docs::reference_markdown;
 pub use error::{ErrorKind, SceneError};
 pub use mesh_cache::default_dir as default_mesh_cache_dir;
