@@ -18,7 +18,8 @@
 //! The value returned is the *visibility* `v ∈ [0, 1]` of the light, 1 for
 //! fully lit; the paper's `shadow` (1 for fully occluded) is `1 - v`.
 //!
-//! * Hard: `v = 0` if the ray comes within the threshold of a surface.
+//! * Hard: `v = 0` if the ray comes within the threshold of a surface
+//!   (a threshold that grows from 0 near the origin, [`blocks`]).
 //! * Soft, classic: `v = min_t k·h(t)/t` over the march, with `h` the field
 //!   value at distance `t` (Quilez, "penumbra shadows", 2010).
 //! * Soft, improved: the closest approach between two steps is estimated
@@ -110,8 +111,34 @@ pub struct ShadowRay {
     pub ray: Ray,
     pub t_max: f32,
     pub max_steps: u32,
-    /// A field value below this blocks the ray.
+    /// A field value below this blocks the ray, once it is
+    /// `threshold / SHADOW_CONE` from its origin ([`blocks`]).
     pub threshold: f32,
+}
+
+/// The slope of the blocking threshold near a shadow ray's origin
+/// ([`blocks`]): the sine of the smallest angle between the ray and a
+/// surface it leaves for which the ray still counts as free.
+pub const SHADOW_CONE: f32 = 0.25;
+
+/// Whether the field value `d` at `t` along a shadow ray blocks it:
+/// `d < min(threshold, SHADOW_CONE·t)`.
+///
+/// The origin lies one bias off the surface, but a hit point in a concave
+/// crease (a floor against a wall, a drilled hole, a sub-pixel gap) is also
+/// within the bias of the other surface of the crease: against the full
+/// threshold, the ray would count as blocked where it starts, even where it
+/// leaves both surfaces toward the light, and such points show as dark
+/// specks along every crease. Near the origin the threshold therefore
+/// grows with `t`, as a cone: a ray that moves away from the surfaces
+/// around its origin (the field growing by at least `SHADOW_CONE` per unit
+/// of `t`) stays clear of it, while one that runs into a surface still
+/// meets it, since there `d` falls to 0 at a `t > 0`. A start inside the
+/// solid (`d < 0`) blocks. Every marcher of shadows (hard, soft, one ray
+/// or eight) decides with this one test.
+#[inline(always)]
+pub(crate) fn blocks(d: f32, threshold: f32, t: f32) -> bool {
+    d < threshold.min(SHADOW_CONE * t)
 }
 
 /// The light's visibility along `sray` (1: lit, 0: in shadow) by `mode`,
@@ -157,7 +184,7 @@ fn hard_shadow_segment(field: &mut Field<'_>, sray: &ShadowRay, mut t: f32, t1: 
     for _ in 0..sray.max_steps {
         let h = field.distance(sray.ray.at(t));
         d = h / field.last_inv_lipschitz();
-        if d < sray.threshold {
+        if blocks(d, sray.threshold, t) {
             return 0.0;
         }
         t += h;
@@ -302,7 +329,7 @@ impl SoftShadow {
     ) -> Option<f32> {
         let t = self.t;
         let d = h / inv_l;
-        if d < sray.threshold {
+        if blocks(d, sray.threshold, t) {
             return Some(0.0);
         }
         if improved {
@@ -392,7 +419,7 @@ impl SoftShadowLanes {
         for l in 0..8 {
             let on = (live >> l) & 1 != 0;
             let (t, h, d) = (self.t[l], h[l], d[l]);
-            let blocked = d < self.threshold[l];
+            let blocked = blocks(d, self.threshold[l], t);
             let mut res = self.res[l];
             if improved {
                 let (y, e) = closest_approach(h, self.ph[l]);

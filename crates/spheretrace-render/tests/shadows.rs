@@ -111,3 +111,61 @@ fn rendered_ground_under_the_sphere_gets_ambient_light_only() {
         assert!(lit.x > expect.x + 0.3, "{shadows:?}: {lit}");
     }
 }
+
+/// Issue 19: points of a concave crease lie within the shadow ray's bias of
+/// the crease's other surface, and counted as blocked where the ray starts:
+/// dark specks along the foot of every wall (`examples/showcase.rhai`'s
+/// floor tiles, the creases of grid shapes). The floor in front of a wall
+/// that faces the light is lit right up to the wall, in every shadow mode
+/// and engine.
+#[test]
+fn crease_between_a_lit_wall_and_the_floor_has_no_dark_specks() {
+    use spheretrace_core::cuboid;
+    use spheretrace_render::Engine;
+    let shape = plane(Vec3::Y, 0.0) | cuboid(Vec3::splat(0.5)).translate(0.0, 0.5, 0.0);
+    let scene = |shadows, engine| Scene {
+        shape: shape.clone(),
+        camera: Camera {
+            eye: Vec3::new(3.0, 1.6, 1.2),
+            target: Vec3::new(0.5, 0.0, 0.0),
+            up: Vec3::Y,
+            projection: Projection::Perspective { fov_degrees: 40.0 },
+        },
+        // The sun is in front of the wall x = 0.5, high and to the side.
+        lights: vec![Light::Directional {
+            direction: Vec3::new(-0.55, -1.0, -0.35),
+            color: Vec3::ONE,
+            intensity: 1.0,
+            softness: 0.03,
+        }],
+        settings: Settings { shadows, engine, ao: None, fog: None, ..Settings::default() },
+    };
+    let opts = RenderOptions { width: 256, height: 256, ..RenderOptions::default() };
+    for engine in Engine::ALL {
+        let (lit, _) = render(&scene(ShadowMode::None, engine), &opts, &|_, _| {}).unwrap();
+        let mut crease = 0;
+        for shadows in [ShadowMode::Hard, ShadowMode::SoftClassic, ShadowMode::SoftImproved] {
+            let (f, _) = render(&scene(shadows, engine), &opts, &|_, _| {}).unwrap();
+            let mut dark = Vec::new();
+            for i in 0..f.color.len() {
+                let p = f.position[i];
+                // Floor points in front of the lit wall, up to 0.1 from it,
+                // where nothing stands between them and the sun.
+                if !(p.y.abs() < 1e-3 && p.x > 0.5 && p.x < 0.6 && p.z.abs() < 0.45) {
+                    continue;
+                }
+                crease += 1;
+                if (f.color[i] - lit.color[i]).abs().max_element() > 1e-3 {
+                    dark.push((i % 256, i / 256, p));
+                }
+            }
+            assert!(
+                dark.is_empty(),
+                "{engine:?} {shadows:?}: {} dark crease pixels: {:?}",
+                dark.len(),
+                &dark[..dark.len().min(5)]
+            );
+        }
+        assert!(crease > 300, "the crease is in view ({crease} pixels)");
+    }
+}
