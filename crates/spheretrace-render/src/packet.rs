@@ -343,7 +343,7 @@ impl PacketTracer<'_> {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn normals_avx2(data: &PreparedField, rays: &[Ray], marches: &[March], delta: f32, out: &mut Vec<Vec3>) {
+fn normals_avx2(data: &PreparedField, rays: &[Ray], marches: &[March], delta: f32, out: &mut Vec<Vec3>) {
     normals_impl(data, rays, marches, delta, out)
 }
 
@@ -494,7 +494,7 @@ impl PacketTracer<'_> {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn eval_points_avx2(pt: &mut PacketTracer<'_>, points: &[Vec3], out: &mut Vec<f32>) -> bool {
+fn eval_points_avx2(pt: &mut PacketTracer<'_>, points: &[Vec3], out: &mut Vec<f32>) -> bool {
     eval_points_impl(pt, points, out)
 }
 
@@ -530,7 +530,7 @@ fn eval_points_impl(pt: &mut PacketTracer<'_>, points: &[Vec3], out: &mut Vec<f3
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn soft_shadows_avx2(
+fn soft_shadows_avx2(
     pt: &mut PacketTracer<'_>,
     field: &mut Field<'_>,
     rays: &[(ShadowRay, f32)],
@@ -819,13 +819,13 @@ impl RayLanes {
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn trace_avx2(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out: &mut Vec<March>) {
+fn trace_avx2(pt: &mut PacketTracer<'_>, rays: &[Ray], params: &MarchParams, out: &mut Vec<March>) {
     trace_impl::<false>(pt, rays, params, &[], out)
 }
 
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
-unsafe fn trace_anywhere_avx2(
+fn trace_anywhere_avx2(
     pt: &mut PacketTracer<'_>,
     rays: &[Ray],
     params: &MarchParams,
@@ -1462,16 +1462,21 @@ fn eval_packet(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes, [u32; LANES
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline]
-unsafe fn eval_packet_avx2(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes, [u32; LANES]) {
+fn eval_packet_avx2(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes, [u32; LANES]) {
     use std::arch::x86_64::*;
     let data = pt.data;
-    let (px, py, pz) = (_mm256_loadu_ps(p[0].as_ptr()), _mm256_loadu_ps(p[1].as_ptr()), _mm256_loadu_ps(p[2].as_ptr()));
+    // SAFETY: each of `p[0]`, `p[1]` and `p[2]` is eight `f32`s, which
+    // the unaligned loads read.
+    let (px, py, pz) =
+        unsafe { (_mm256_loadu_ps(p[0].as_ptr()), _mm256_loadu_ps(p[1].as_ptr()), _mm256_loadu_ps(p[2].as_ptr())) };
     let zero = _mm256_setzero_ps();
     let mut best = _mm256_set1_ps(f32::INFINITY);
     let mut winner = _mm256_set1_epi32(NONE as i32);
     let PacketTracer { evaluator, packet, .. } = pt;
     for c in packet.iter() {
-        let lanes = _mm256_loadu_si256(c.lanes.as_ptr().cast());
+        // SAFETY: `c.lanes` is eight `u32`s (256 bits), which the
+        // unaligned load reads.
+        let lanes = unsafe { _mm256_loadu_si256(c.lanes.as_ptr().cast()) };
         let positive = _mm256_cmp_ps::<_CMP_GT_OQ>(best, zero);
         // `sphere_lanes`: `|p + offset| - r`, then `1/L`.
         let sphere = |(o, r): (Vec3, f32)| {
@@ -1523,15 +1528,21 @@ unsafe fn eval_packet_avx2(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes,
             // (The masks are all ones or all zeros, so their sign bits tell.)
             (None, None) if _mm256_testz_ps(need, need) == 0 => {
                 let d = eval_child_avx2(evaluator, data, c.child as usize, p);
-                _mm256_loadu_ps(d.as_ptr())
+                // SAFETY: `d` is eight `f32`s, which the unaligned load
+                // reads.
+                unsafe { _mm256_loadu_ps(d.as_ptr()) }
             }
             (None, None) => continue,
         };
         take(&mut best, &mut winner, d, need);
     }
     let (mut b, mut w) = ([0.0; LANES], [0u32; LANES]);
-    _mm256_storeu_ps(b.as_mut_ptr(), best);
-    _mm256_storeu_si256(w.as_mut_ptr().cast(), winner);
+    // SAFETY: `b` and `w` are eight `f32`s and eight `u32`s (256 bits
+    // each), which the unaligned stores write.
+    unsafe {
+        _mm256_storeu_ps(b.as_mut_ptr(), best);
+        _mm256_storeu_si256(w.as_mut_ptr().cast(), winner);
+    }
     (b, w)
 }
 
@@ -1541,7 +1552,7 @@ unsafe fn eval_packet_avx2(pt: &mut PacketTracer<'_>, p: &[Lanes; 3]) -> (Lanes,
 #[cfg(target_arch = "x86_64")]
 #[target_feature(enable = "avx2,fma")]
 #[inline(never)]
-unsafe fn eval_child_avx2(ev: &mut Evaluator, data: &PreparedField, c: usize, p: &[Lanes; 3]) -> Lanes {
+fn eval_child_avx2(ev: &mut Evaluator, data: &PreparedField, c: usize, p: &[Lanes; 3]) -> Lanes {
     eval_child(ev, data, c, p)
 }
 
