@@ -17,7 +17,7 @@ use glam::Vec3;
 use spheretrace_core::primitives::Primitive;
 
 use crate::camera::Ray;
-use crate::march::{child_meets_segment, Child, ChildBound};
+use crate::child::{child_meets_segment, Child, ChildBound};
 
 /// Lanes per group of children.
 pub(crate) const WIDTH: usize = 8;
@@ -99,7 +99,7 @@ impl ChildLanes {
     /// The lanes (bit `l` for lane `l`) whose children can matter to
     /// `ray(t0..=t1)` with `pad`: those passing [`child_meets_segment`]
     /// with `near` when given, else those whose boxes grown by `pad` meet
-    /// the segment (`march::segment_meets_box`). `inv` is the ray's
+    /// the segment (`child::segment_meets_box`). `inv` is the ray's
     /// reciprocal direction.
     #[inline(always)]
     // `!(a > b)` on purpose: NaN compares as the scalar test's does.
@@ -355,7 +355,8 @@ pub(crate) fn group(children: &[Child], ids: &[u32], out: &mut Vec<ChildLanes>) 
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::march::{segment_meets_box, PreparedField};
+    use crate::child::segment_meets_box;
+    use crate::march::PreparedField;
     use crate::test_rng::Rng;
     use spheretrace_core::{cuboid, plane, round_box, sphere, torus, union, Shape};
 

@@ -25,6 +25,7 @@
 
 mod bvh;
 pub mod camera;
+mod child;
 mod cull;
 pub mod font;
 pub mod frame;

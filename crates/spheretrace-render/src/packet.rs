@@ -17,7 +17,7 @@
 //!    grazing pad, and interval bound below ε: a translated primitive
 //!    the ray passes farther than ε from costs it nothing; each candidate
 //!    against eight rays at a time by `cull::ChildLanes::rays_meeting`,
-//!    which decides as `march::child_meets_segment` does): exactly the set
+//!    which decides as `child::child_meets_segment` does): exactly the set
 //!    [`Field::restrict_to_segment_list`](crate::march::Field::restrict_to_segment_list)
 //!    would give the ray alone. Rays that meet none are misses.
 //! 2. Eight lanes march eight rays; a lane whose ray is done takes the next
@@ -59,11 +59,12 @@ use spheretrace_core::primitives::Primitive;
 use spheretrace_core::program::{sphere_lanes, Backend, Evaluator, LANES};
 
 use crate::camera::{Footprint, Ray, RayGenerator};
+use crate::child::ChildBound;
 use crate::cull::{self, ChildLanes, RayLanes, SegmentLanes};
 use crate::march::Field;
 use crate::march::{
-    plain_refines, plain_step, store_whole, ChildBound, March, MarchParams, Next, Outcome, Plain, PreparedField,
-    Refiner, SecantLanes, Step, Tracer,
+    plain_refines, plain_step, store_whole, March, MarchParams, Next, Outcome, Plain, PreparedField, Refiner,
+    SecantLanes, Step, Tracer,
 };
 use crate::scene::{Epsilon, MarchMode};
 use crate::shade::{plane_keeps_lit, soft_shadow_start, ShadowRay, SoftShadow, SoftShadowLanes};
