@@ -144,12 +144,18 @@ pub static CAMERA: MapSpec = MapSpec {
     ],
 };
 
+/// The keys that point lights and suns share.
+const LIGHT_COLOR: KeySpec =
+    kc("color", "colour", || vec3_text(DEFAULT_LIGHT_COLOR), "linear RGB (or one number for grey)");
+const LIGHT_INTENSITY: KeySpec =
+    kc("intensity", "float", || DEFAULT_LIGHT_INTENSITY.to_string(), "multiplies the colour, >= 0");
+
 pub static LIGHT: MapSpec = MapSpec {
     context: "light",
     keys: &[
         k("position", "vec3", "required", "where the point light is"),
-        kc("color", "colour", || vec3_text(DEFAULT_LIGHT_COLOR), "linear RGB (or one number for grey)"),
-        kc("intensity", "float", || DEFAULT_LIGHT_INTENSITY.to_string(), "multiplies the colour, >= 0"),
+        LIGHT_COLOR,
+        LIGHT_INTENSITY,
         kc(
             "softness",
             "float",
@@ -164,8 +170,8 @@ pub static SUN: MapSpec = MapSpec {
     context: "sun",
     keys: &[
         k("direction", "vec3", "required", "the direction the light travels, from the sun toward the scene"),
-        kc("color", "colour", || vec3_text(DEFAULT_LIGHT_COLOR), "linear RGB (or one number for grey)"),
-        kc("intensity", "float", || DEFAULT_LIGHT_INTENSITY.to_string(), "multiplies the colour, >= 0"),
+        LIGHT_COLOR,
+        LIGHT_INTENSITY,
         kc(
             "softness",
             "float",
