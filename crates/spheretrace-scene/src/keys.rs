@@ -150,18 +150,18 @@ const LIGHT_COLOR: KeySpec =
 const LIGHT_INTENSITY: KeySpec =
     kc("intensity", "float", || DEFAULT_LIGHT_INTENSITY.to_string(), "multiplies the colour, >= 0");
 
+/// The softness key, whose meaning each kind of light words for itself.
+const fn softness(doc: &'static str) -> KeySpec {
+    kc("softness", "float", || DEFAULT_SOFTNESS.to_string(), doc)
+}
+
 pub static LIGHT: MapSpec = MapSpec {
     context: "light",
     keys: &[
         k("position", "vec3", "required", "where the point light is"),
         LIGHT_COLOR,
         LIGHT_INTENSITY,
-        kc(
-            "softness",
-            "float",
-            || DEFAULT_SOFTNESS.to_string(),
-            "shadow softness: tangent of the light's angular radius; 0 gives hard shadows",
-        ),
+        softness("shadow softness: tangent of the light's angular radius; 0 gives hard shadows"),
         kc("falloff", "bool", || DEFAULT_FALLOFF.to_string(), "inverse-square falloff with distance"),
     ],
 };
@@ -172,12 +172,7 @@ pub static SUN: MapSpec = MapSpec {
         k("direction", "vec3", "required", "the direction the light travels, from the sun toward the scene"),
         LIGHT_COLOR,
         LIGHT_INTENSITY,
-        kc(
-            "softness",
-            "float",
-            || DEFAULT_SOFTNESS.to_string(),
-            "shadow softness: tangent of the sun's angular radius; 0 gives hard shadows",
-        ),
+        softness("shadow softness: tangent of the sun's angular radius; 0 gives hard shadows"),
     ],
 };
 
